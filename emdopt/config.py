@@ -1,0 +1,458 @@
+"""Configuration files: named parameter sets in ``configs/`` and user YAML files.
+
+Every loader validates what it reads and raises :class:`emdopt.errors.ConfigError` with a one-line
+message ``FILE:LINE: KEY: problem``. Names (``ch47``, ``emd-ch47``) resolve to the files shipped in
+the package's ``configs/`` folder; anything that looks like a path is read as a user file.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from importlib import resources
+from pathlib import Path
+from typing import Any, Iterable, Mapping, Sequence
+
+import numpy as np
+import yaml
+
+from .constants import DEFAULT_TILT_RATE_LIMIT, GRAVITY
+from .errors import ConfigError
+from .vehicle import CONTROL_REQUIRED, STABILITY_REQUIRED, TRIM_REQUIRED, Scas, TrimPoint, Vehicle
+from .washout import Washout, WashoutStructure
+
+KINDS = ("vehicles", "washout", "platforms", "tasks", "tuning")
+
+# ----------------------------------------------------------------------------------------------
+# YAML with line numbers
+
+
+class _Map(dict):
+    """A mapping that remembers the line of each key (1-based)."""
+
+    line: int = 0
+    lines: dict
+
+
+class _Seq(list):
+    line: int = 0
+    lines: list
+
+
+class _Loader(yaml.SafeLoader):
+    pass
+
+
+def _construct_map(loader: _Loader, node: yaml.MappingNode) -> _Map:
+    loader.flatten_mapping(node)
+    out = _Map()
+    out.line = node.start_mark.line + 1
+    out.lines = {}
+    for k_node, v_node in node.value:
+        key = loader.construct_object(k_node, deep=True)
+        if key in out:
+            raise yaml.constructor.ConstructorError(None, None, f"duplicate key {key!r}", k_node.start_mark)
+        out[key] = loader.construct_object(v_node, deep=True)
+        out.lines[key] = k_node.start_mark.line + 1
+    return out
+
+
+def _construct_seq(loader: _Loader, node: yaml.SequenceNode) -> _Seq:
+    out = _Seq(loader.construct_object(n, deep=True) for n in node.value)
+    out.line = node.start_mark.line + 1
+    out.lines = [n.start_mark.line + 1 for n in node.value]
+    return out
+
+
+_Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_map)
+_Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_SEQUENCE_TAG, _construct_seq)
+
+
+def load_yaml(path: str | os.PathLike) -> Any:
+    """Read a YAML file; errors name the file and line."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: file not found") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"{path}: cannot read: {exc}") from None
+    try:
+        return yaml.load(text, Loader=_Loader)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f":{mark.line + 1}" if mark is not None else ""
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise ConfigError(f"{path}{where}: invalid YAML: {problem}") from None
+
+
+class Checker:
+    """Validation helpers that raise :class:`ConfigError` naming file, line and key."""
+
+    def __init__(self, path: str | os.PathLike) -> None:
+        self.path = str(path)
+
+    def fail(self, key: str, problem: str, line: int | None = None) -> None:
+        where = f"{self.path}:{line}" if line else self.path
+        raise ConfigError(f"{where}: {key}: {problem}" if key else f"{where}: {problem}")
+
+    @staticmethod
+    def line_of(m: Any, key: Any = None) -> int | None:
+        if isinstance(m, _Map):
+            return m.lines.get(key, m.line) if key is not None else m.line
+        if isinstance(m, _Seq):
+            if isinstance(key, int) and 0 <= key < len(m.lines):
+                return m.lines[key]
+            return m.line
+        return None
+
+    def mapping(self, value: Any, key: str, line: int | None = None) -> Mapping:
+        if not isinstance(value, dict):
+            self.fail(key or "top level", f"expected a mapping, found {_describe(value)}", line or self.line_of(value))
+        return value
+
+    def sequence(self, value: Any, key: str, line: int | None = None) -> list:
+        if not isinstance(value, list):
+            self.fail(key, f"expected a list, found {_describe(value)}", line or self.line_of(value))
+        return value
+
+    def keys(self, m: Mapping, prefix: str, required: Iterable[str], optional: Iterable[str] = ()) -> None:
+        required, optional = list(required), list(optional)
+        allowed = set(required) | set(optional)
+        for k in m:
+            if k not in allowed:
+                choices = ", ".join(sorted(allowed))
+                self.fail(_join(prefix, str(k)), f"unknown key (allowed here: {choices})", self.line_of(m, k))
+        for k in required:
+            if k not in m:
+                self.fail(_join(prefix, k), "missing required key", self.line_of(m))
+
+    def number(self, m: Mapping, key: str, prefix: str, *, lo: float | None = None, hi: float | None = None,
+               lo_open: bool = False, hi_open: bool = False, unit: str = "", default: Any = None,
+               integer: bool = False) -> Any:
+        name = _join(prefix, key)
+        if key not in m:
+            if default is not None:
+                return default
+            self.fail(name, "missing required key", self.line_of(m))
+        v = m[key]
+        line = self.line_of(m, key)
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            self.fail(name, f"expected a number, found {_describe(v)}", line)
+        if integer and (not float(v).is_integer()):
+            self.fail(name, f"expected a whole number, found {v!r}", line)
+        v = float(v)
+        if not math.isfinite(v):
+            self.fail(name, f"expected a finite number, found {v!r}", line)
+        u = f" {unit}" if unit else ""
+        if lo is not None and (v < lo or (lo_open and v == lo)) or hi is not None and (v > hi or (hi_open and v == hi)):
+            lb = "" if lo is None else ("(" if lo_open else "[") + f"{lo:g}"
+            ub = "" if hi is None else f"{hi:g}" + (")" if hi_open else "]")
+            if lo is not None and hi is not None:
+                rng = f"in {lb}, {ub}"
+            elif lo is not None:
+                rng = f"{'>' if lo_open else '>='} {lo:g}"
+            else:
+                rng = f"{'<' if hi_open else '<='} {hi:g}"
+            self.fail(name, f"must be {rng}{u}, found {v:g}", line)
+        return int(v) if integer else v
+
+    def text(self, m: Mapping, key: str, prefix: str = "", default: str | None = None) -> str:
+        if key not in m or m[key] is None:
+            if default is not None:
+                return default
+            self.fail(_join(prefix, key), "missing required key", self.line_of(m))
+        v = m[key]
+        if not isinstance(v, (str, int, float)) or isinstance(v, bool):
+            self.fail(_join(prefix, key), f"expected text, found {_describe(v)}", self.line_of(m, key))
+        return str(v)
+
+    def boolean(self, m: Mapping, key: str, prefix: str, default: bool) -> bool:
+        if key not in m:
+            return default
+        v = m[key]
+        if not isinstance(v, bool):
+            self.fail(_join(prefix, key), f"expected true or false, found {_describe(v)}", self.line_of(m, key))
+        return v
+
+    def matrix(self, m: Mapping, key: str, prefix: str, shape: tuple[int | None, int | None] = (None, None)) -> np.ndarray:
+        name = _join(prefix, key)
+        if key not in m:
+            self.fail(name, "missing required key", self.line_of(m))
+        rows = m[key]
+        line = self.line_of(m, key)
+        if not isinstance(rows, list) or not rows or not all(isinstance(r, list) for r in rows):
+            self.fail(name, f"expected a matrix (a list of rows), found {_describe(rows)}", line)
+        for i, r in enumerate(rows):
+            for j, v in enumerate(r):
+                if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(float(v)):
+                    self.fail(f"{name}[{i + 1}][{j + 1}]", f"expected a finite number, found {_describe(v)}",
+                              self.line_of(rows, i) or line)
+        widths = {len(r) for r in rows}
+        if len(widths) != 1:
+            self.fail(name, f"rows have different lengths {sorted(widths)}", line)
+        arr = np.array(rows, dtype=float)
+        want_r, want_c = shape
+        if (want_r is not None and arr.shape[0] != want_r) or (want_c is not None and arr.shape[1] != want_c):
+            exp = f"{'n' if want_r is None else want_r} x {'m' if want_c is None else want_c}"
+            self.fail(name, f"expected shape {exp}, found {arr.shape[0]} x {arr.shape[1]}", line)
+        return arr
+
+
+def _join(prefix: str, key: str) -> str:
+    return f"{prefix}.{key}" if prefix else key
+
+
+def _describe(v: Any) -> str:
+    if v is None:
+        return "nothing (null)"
+    if isinstance(v, bool):
+        return f"boolean {v}"
+    if isinstance(v, dict):
+        return "a mapping"
+    if isinstance(v, list):
+        return "a list"
+    if isinstance(v, str):
+        return f"text {v!r}"
+    return repr(v)
+
+
+# ----------------------------------------------------------------------------------------------
+# named sets
+
+
+def config_root() -> Path:
+    """Folder of the shipped configuration files."""
+    return Path(str(resources.files("emdopt.configs")))
+
+
+def available(kind: str) -> list[str]:
+    """Names of the shipped configurations of one kind (``vehicles``, ``washout``, ...)."""
+    folder = config_root() / kind
+    return sorted(p.stem for p in folder.glob("*.yaml")) if folder.is_dir() else []
+
+
+_LABELS = {"vehicles": "vehicle", "washout": "washout set", "platforms": "platform", "tasks": "task",
+           "tuning": "tuning config"}
+
+
+def resolve(kind: str, name_or_path: str | os.PathLike) -> Path:
+    """Path of a named configuration or of a user's file.
+
+    A value containing a path separator or ending in ``.yaml``/``.yml`` is a file path; otherwise it
+    is a shipped name, and an unknown name raises an error listing the valid ones.
+    """
+    text = str(name_or_path)
+    if os.sep in text or "/" in text or text.endswith((".yaml", ".yml")) or Path(text).is_file():
+        p = Path(text)
+        if not p.is_file():
+            raise ConfigError(f"{text}: file not found")
+        return p
+    p = config_root() / kind / f"{text}.yaml"
+    if not p.is_file():
+        names = ", ".join(available(kind)) or "none shipped"
+        raise ConfigError(f"unknown {_LABELS.get(kind, kind)} {text!r} (valid: {names}; or give a YAML file path)")
+    return p
+
+
+# ----------------------------------------------------------------------------------------------
+# vehicles
+
+_AXES = "XYZLMN"
+_STABILITY_NAMES = tuple(a + v for a in _AXES for v in ("u", "v", "w", "p", "q", "r"))
+_CONTROL_NAMES = tuple(a + c for a in _AXES for c in ("u0", "us", "uc", "u0t"))
+_TRIM_NAMES = ("u", "v", "w", "phi", "theta", "psi", "p", "q", "r")
+
+
+def get_vehicle(name_or_path: str | os.PathLike) -> Vehicle:
+    """Load a vehicle by shipped name (``ch47``) or YAML file path."""
+    return load_vehicle(resolve("vehicles", name_or_path))
+
+
+def load_vehicle(path: str | os.PathLike) -> Vehicle:
+    """Read and validate a vehicle file (schema documented in configs/vehicles/ch47.yaml)."""
+    ck = Checker(path)
+    doc = ck.mapping(load_yaml(path), "")
+    ck.keys(doc, "", ["name", "trim_points"], ["description", "source", "gravity", "scas"])
+    name = ck.text(doc, "name")
+    gravity = ck.number(doc, "gravity", "", lo=0, lo_open=True, unit="m/s^2", default=GRAVITY)
+    tps = ck.sequence(doc["trim_points"], "trim_points", ck.line_of(doc, "trim_points"))
+    if not tps:
+        ck.fail("trim_points", "expected at least one trim point", ck.line_of(doc, "trim_points"))
+    points: list[TrimPoint] = []
+    for i, tp in enumerate(tps):
+        pre = f"trim_points[{i + 1}]"
+        tp = ck.mapping(tp, pre, ck.line_of(tps, i))
+        ck.keys(tp, pre, ["speed_kt", "trim", "stability", "control"])
+        speed = ck.number(tp, "speed_kt", pre, lo=0, unit="kt")
+        if any(abs(p.speed_kt - speed) < 1e-9 for p in points):
+            ck.fail(f"{pre}.speed_kt", f"duplicate trim speed {speed:g} kt", ck.line_of(tp, "speed_kt"))
+        groups = {}
+        for key, names, required in (("trim", _TRIM_NAMES, TRIM_REQUIRED),
+                                     ("stability", _STABILITY_NAMES, STABILITY_REQUIRED),
+                                     ("control", _CONTROL_NAMES, CONTROL_REQUIRED)):
+            sub = ck.mapping(tp[key], f"{pre}.{key}", ck.line_of(tp, key))
+            ck.keys(sub, f"{pre}.{key}", required, [n for n in names if n not in required])
+            groups[key] = {k: ck.number(sub, k, f"{pre}.{key}") for k in sub}
+        points.append(TrimPoint(speed, groups["trim"], groups["stability"], groups["control"]))
+    scas = _load_scas(ck, doc) if doc.get("scas") is not None else None
+    return Vehicle(name=name, trim_points=tuple(points), scas=scas, gravity=gravity,
+                   description=ck.text(doc, "description", default=""), source=ck.text(doc, "source", default=""),
+                   path=str(path))
+
+
+def _load_scas(ck: Checker, doc: Mapping) -> Scas:
+    s = ck.mapping(doc["scas"], "scas", ck.line_of(doc, "scas"))
+    ck.keys(s, "scas", ["speed_kt", "A", "B", "C", "D", "inputs", "outputs", "output_gain"], ["description"])
+    A = ck.matrix(s, "A", "scas")
+    n = A.shape[0]
+    if A.shape[1] != n:
+        ck.fail("scas.A", f"expected a square matrix, found {A.shape[0]} x {A.shape[1]}", ck.line_of(s, "A"))
+    B = ck.matrix(s, "B", "scas", (n, None))
+    C = ck.matrix(s, "C", "scas", (None, n))
+    D = ck.matrix(s, "D", "scas", (C.shape[0], B.shape[1]))
+    ins = ck.mapping(s["inputs"], "scas.inputs", ck.line_of(s, "inputs"))
+    ck.keys(ins, "scas.inputs", ["q", "theta"])
+    q_in = ck.number(ins, "q", "scas.inputs", lo=1, hi=B.shape[1], integer=True) - 1
+    th_in = ck.number(ins, "theta", "scas.inputs", lo=1, hi=B.shape[1], integer=True) - 1
+    outs = ck.mapping(s["outputs"], "scas.outputs", ck.line_of(s, "outputs"))
+    ck.keys(outs, "scas.outputs", [], ["collective", "cyclic"])
+    wired = {}
+    for k in ("collective", "cyclic"):
+        wired[k] = None if outs.get(k) is None else ck.number(outs, k, "scas.outputs", lo=1, hi=C.shape[0], integer=True) - 1
+    return Scas(speed_kt=ck.number(s, "speed_kt", "scas", lo=0, unit="kt"), A=A, B=B, C=C, D=D,
+                q_input=q_in, theta_input=th_in, collective_output=wired["collective"],
+                cyclic_output=wired["cyclic"], output_gain=ck.number(s, "output_gain", "scas"),
+                description=ck.text(s, "description", default=""))
+
+
+# ----------------------------------------------------------------------------------------------
+# washout sets
+
+GAIN_RANGE = (0.0, 2.0)
+DAMPING_RANGE = (0.0, 5.0)
+
+
+def get_washout(name_or_path: str | os.PathLike) -> Washout:
+    """Load a washout set by shipped name (``emd-ch47``) or YAML file path."""
+    return load_washout(resolve("washout", name_or_path))
+
+
+def _high_pass(ck: Checker, ch: Mapping, prefix: str, axis: str, orders: Sequence[int],
+               params: dict) -> int:
+    key = f"{prefix}.high_pass"
+    if ch.get("high_pass") is None:
+        if "high_pass" not in ch and 0 not in orders:
+            ck.fail(key, "missing required key", ck.line_of(ch))
+        return 0
+    hp = ck.mapping(ch["high_pass"], key, ck.line_of(ch, "high_pass"))
+    order = ck.number(hp, "order", key, integer=True, lo=min(orders), hi=max(orders))
+    if order not in orders:
+        ck.fail(f"{key}.order", f"must be one of {', '.join(map(str, orders))}, found {order}", ck.line_of(hp, "order"))
+    required = {3: ["natural_frequency", "break_frequency"], 2: ["natural_frequency"],
+                1: ["break_frequency"], 0: []}[order]
+    optional = ["damping"] if order >= 2 else []
+    ck.keys(hp, key, ["order"] + required, optional)
+    for k in required:
+        params[f"{axis}.{k}"] = ck.number(hp, k, key, lo=0, lo_open=True, unit="rad/s")
+    if order >= 2:
+        params[f"{axis}.damping"] = ck.number(hp, "damping", key, lo=DAMPING_RANGE[0], hi=DAMPING_RANGE[1],
+                                              lo_open=True, default=1.0)
+    return order
+
+
+def _enabled(ck: Checker, doc: Mapping, key: str) -> Mapping | None:
+    ch = ck.mapping(doc[key], key, ck.line_of(doc, key))
+    if not ck.boolean(ch, "enabled", key, True):
+        ck.keys(ch, key, ["enabled"])
+        return None
+    return ch
+
+
+def load_washout(path: str | os.PathLike) -> Washout:
+    """Read and validate a washout file (schema documented in configs/washout/README.md)."""
+    ck = Checker(path)
+    doc = ck.mapping(load_yaml(path), "")
+    ck.keys(doc, "", ["name", "surge", "heave", "pitch", "tilt_coordination"], ["description", "source"])
+    params: dict[str, float] = {}
+    gain = dict(lo=GAIN_RANGE[0], hi=GAIN_RANGE[1], lo_open=True)
+
+    surge = _enabled(ck, doc, "surge")
+    surge_order = 0
+    if surge is not None:
+        ck.keys(surge, "surge", ["gain", "high_pass"], ["enabled"])
+        params["surge.gain"] = ck.number(surge, "gain", "surge", **gain)
+        surge_order = _high_pass(ck, surge, "surge", "surge", (0, 1, 2, 3), params)
+
+    heave = _enabled(ck, doc, "heave")
+    heave_order = 0
+    if heave is not None:
+        ck.keys(heave, "heave", ["gain", "high_pass"], ["enabled"])
+        params["heave.gain"] = ck.number(heave, "gain", "heave", **gain)
+        heave_order = _high_pass(ck, heave, "heave", "heave", (1, 2, 3), params)
+
+    pitch = _enabled(ck, doc, "pitch")
+    if pitch is not None:
+        ck.keys(pitch, "pitch", ["gain", "high_pass"], ["enabled"])
+        params["pitch.gain"] = ck.number(pitch, "gain", "pitch", **gain)
+        if _high_pass(ck, pitch, "pitch", "pitch", (2,), params) != 2:  # pragma: no cover - guarded above
+            ck.fail("pitch.high_pass.order", "must be 2")
+
+    rate_limit = DEFAULT_TILT_RATE_LIMIT
+    tilt = doc["tilt_coordination"] is not None
+    if tilt:
+        tc = ck.mapping(doc["tilt_coordination"], "tilt_coordination", ck.line_of(doc, "tilt_coordination"))
+        ck.keys(tc, "tilt_coordination", ["natural_frequency"], ["damping", "rate_limit_deg_s"])
+        if surge is None:
+            ck.fail("tilt_coordination", "needs the surge channel (its gain scales the tilt); "
+                    "enable surge or set tilt_coordination: null", ck.line_of(doc, "tilt_coordination"))
+        params["tilt.natural_frequency"] = ck.number(tc, "natural_frequency", "tilt_coordination", lo=0,
+                                                     lo_open=True, unit="rad/s")
+        params["tilt.damping"] = ck.number(tc, "damping", "tilt_coordination", lo=DAMPING_RANGE[0],
+                                           hi=DAMPING_RANGE[1], lo_open=True, default=1.0)
+        rate_limit = math.radians(ck.number(tc, "rate_limit_deg_s", "tilt_coordination", lo=0, lo_open=True,
+                                            unit="deg/s", default=math.degrees(DEFAULT_TILT_RATE_LIMIT)))
+    if surge is not None and surge_order == 0 and not tilt:
+        ck.fail("surge", "has neither a high-pass nor tilt coordination; set enabled: false to switch it off",
+                ck.line_of(doc, "surge"))
+    structure = WashoutStructure(surge_order=surge_order, heave_order=heave_order, tilt=tilt, pitch=pitch is not None)
+    return Washout(name=ck.text(doc, "name"), structure=structure, params=params, tilt_rate_limit=rate_limit,
+                   description=ck.text(doc, "description", default=""), source=ck.text(doc, "source", default=""),
+                   path=str(path))
+
+
+def washout_to_yaml(washout: Washout, comment: str = "") -> str:
+    """YAML text of a washout set in the schema :func:`load_washout` reads."""
+    st, p = washout.structure, washout.params
+
+    def hp(axis: str, order: int) -> dict | None:
+        if order == 0:
+            return None
+        out: dict[str, Any] = {"order": order}
+        if order >= 2:
+            out["natural_frequency"] = _r(p[f"{axis}.natural_frequency"])
+            out["damping"] = _r(p[f"{axis}.damping"])
+        if order in (1, 3):
+            out["break_frequency"] = _r(p[f"{axis}.break_frequency"])
+        return out
+
+    doc: dict[str, Any] = {"name": washout.name}
+    if washout.description:
+        doc["description"] = washout.description
+    if washout.source:
+        doc["source"] = washout.source
+    doc["surge"] = ({"gain": _r(p["surge.gain"]), "high_pass": hp("surge", st.surge_order)}
+                    if (st.surge_order or st.tilt) else {"enabled": False})
+    doc["tilt_coordination"] = ({"natural_frequency": _r(p["tilt.natural_frequency"]),
+                                 "damping": _r(p["tilt.damping"]),
+                                 "rate_limit_deg_s": _r(math.degrees(washout.tilt_rate_limit))}
+                                if st.tilt else None)
+    doc["heave"] = ({"gain": _r(p["heave.gain"]), "high_pass": hp("heave", st.heave_order)}
+                    if st.heave_order else {"enabled": False})
+    doc["pitch"] = ({"gain": _r(p["pitch.gain"]), "high_pass": hp("pitch", 2)} if st.pitch else {"enabled": False})
+    head = "".join(f"# {line}\n" for line in comment.splitlines()) if comment else ""
+    return head + yaml.safe_dump(doc, sort_keys=False, default_flow_style=None)
+
+
+def _r(v: float) -> float:
+    return float(f"{float(v):.6g}")

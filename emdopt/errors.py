@@ -1,0 +1,23 @@
+"""Exception tree of emdopt.
+
+Every error a user can cause derives from :class:`EmdoptError`; the command line turns it into a
+single line on stderr and exit code 2.
+"""
+
+from __future__ import annotations
+
+
+class EmdoptError(Exception):
+    """Base class of all emdopt errors."""
+
+
+class ConfigError(EmdoptError, ValueError):
+    """A configuration file or value is malformed (message names file, key and problem)."""
+
+
+class InfeasibleError(EmdoptError):
+    """The tuning problem has no solution inside the platform's workspace."""
+
+
+class SolverError(EmdoptError, RuntimeError):
+    """The numerical solver failed to converge or returned an unusable result."""
