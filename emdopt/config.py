@@ -346,7 +346,7 @@ def _high_pass(ck: Checker, ch: Mapping, prefix: str, axis: str, orders: Sequenc
             ck.fail(key, "missing required key", ck.line_of(ch))
         return 0
     hp = ck.mapping(ch["high_pass"], key, ck.line_of(ch, "high_pass"))
-    order = ck.number(hp, "order", key, integer=True, lo=min(orders), hi=max(orders))
+    order = ck.number(hp, "order", key, integer=True)
     if order not in orders:
         ck.fail(f"{key}.order", f"must be one of {', '.join(map(str, orders))}, found {order}", ck.line_of(hp, "order"))
     required = {3: ["natural_frequency", "break_frequency"], 2: ["natural_frequency"],

@@ -41,7 +41,66 @@ def table(headers: Sequence[str], rows: Iterable[Sequence[Any]]) -> str:
     widths = [len(h) for h in headers]
     for r in rows:
         widths = [max(w, len(c)) for w, c in zip(widths, r)]
-    line = "  ".join(h.rjust(w) for h, w in zip(headers, widths))
-    out = [line, "  ".join("-" * w for w in widths)]
-    out += ["  ".join(c.rjust(w) for c, w in zip(r, widths)) for r in rows]
+
+    def just(cells: Sequence[str]) -> str:
+        return "  ".join(c.ljust(w) if i == 0 else c.rjust(w) for i, (c, w) in enumerate(zip(cells, widths)))
+
+    out = [just(headers), "  ".join("-" * w for w in widths)] + [just(r) for r in rows]
     return "\n".join(out)
+
+
+# ----------------------------------------------------------------------------------------------
+# arguments and objects shared by the vehicle commands
+
+
+def add_vehicle_arguments(p, mode: bool = True) -> None:
+    p.add_argument("--vehicle", default="ch47", metavar="NAME_OR_PATH",
+                   help="vehicle name or YAML file (default: ch47)")
+    p.add_argument("--trim", type=float, default=20.0, metavar="KT",
+                   help="trim airspeed [kt] (default: 20)")
+    p.add_argument("--no-scas", action="store_true", help="bare airframe, without the stability augmentation")
+    if mode:
+        p.add_argument("--mode", default="fastest", metavar="fastest|INDEX",
+                       help="eigenmode to judge: 'fastest' (default) or an index of `emdopt modes`")
+
+
+def load_model(args):
+    """(vehicle, model) from --vehicle, --trim and --no-scas; a note goes to stderr."""
+    from ..config import get_vehicle
+    from ..vehicle import build_model
+
+    vehicle = get_vehicle(args.vehicle)
+    model = build_model(vehicle, args.trim, scas=False if args.no_scas else None)
+    if model.note:
+        print(f"emdopt: note: {model.note}", file=sys.stderr)
+    return vehicle, model
+
+
+def whole(v: float) -> float | int:
+    """A number for JSON: an int when it is whole (20 kt rather than 20.0 kt)."""
+    return int(v) if float(v).is_integer() else float(v)
+
+
+def mode_dict(mode) -> dict:
+    return {
+        "index": mode.index,
+        "eigenvalue": [mode.eigenvalue.real, mode.eigenvalue.imag],
+        "omega_n": mode.omega_n,
+        "zeta": mode.zeta,
+        "time_constant_s": mode.time_constant,
+        "dominant": list(mode.dominant),
+    }
+
+
+def fmt(v: Any, spec: str = ".4g") -> str:
+    if v is None:
+        return "-"
+    if isinstance(v, float) and not math.isfinite(v):
+        return "inf" if v > 0 else "-inf"
+    return format(v, spec)
+
+
+def eigenvalue_text(lam: complex) -> str:
+    if abs(lam.imag) < 1e-12:
+        return f"{lam.real:.4f}"
+    return f"{lam.real:.4f} {'+' if lam.imag >= 0 else '-'} {abs(lam.imag):.4f}j"

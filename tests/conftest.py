@@ -1,0 +1,35 @@
+"""Shared fixtures: the shipped CH-47 model and washout sets."""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+import pytest
+
+from emdopt.config import available, get_vehicle, get_washout
+from emdopt.emd import eigenmodes, select_mode
+from emdopt.vehicle import build_model
+
+SHIPPED_WASHOUTS = available("washout")
+
+
+@pytest.fixture(scope="session")
+def ch47():
+    return get_vehicle("ch47")
+
+
+@pytest.fixture(scope="session")
+def model20(ch47):
+    return build_model(ch47, 20.0)
+
+
+@pytest.fixture(scope="session")
+def fastest_mode(model20):
+    return select_mode(eigenmodes(model20), "fastest")
+
+
+@pytest.fixture(scope="session")
+def washouts():
+    return {name: get_washout(name) for name in SHIPPED_WASHOUTS}

@@ -1,0 +1,69 @@
+"""Eigenmode Distortion: mode table, mode choice and the two independent methods (sec. 4)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from emdopt.emd import distortion, distortion_one_go, eigenmodes, select_mode
+from emdopt.errors import ConfigError
+
+from emdopt.config import available
+
+SHIPPED_WASHOUTS = available("washout")
+
+
+def test_fastest_mode(fastest_mode):
+    # reference sec. 4: -2.595 +/- 1.812i, w_n = 3.17 rad/s, zeta = 0.82, mostly heave with surge and pitch
+    lam = fastest_mode.eigenvalue
+    assert lam.real == pytest.approx(-2.5950, abs=3e-3) and lam.imag == pytest.approx(1.8123, abs=3e-3)
+    assert fastest_mode.omega_n == pytest.approx(3.17, abs=5e-3)
+    assert fastest_mode.zeta == pytest.approx(0.82, abs=5e-3)
+    assert fastest_mode.dominant[0] == "w" and set(fastest_mode.dominant) >= {"u", "q"}
+
+
+def test_mode_table(model20):
+    modes = eigenmodes(model20)
+    assert len(modes) == 9
+    assert [m.omega_n for m in modes] == sorted((m.omega_n for m in modes), reverse=True)
+    for m in modes:
+        v = m.eigenvector
+        np.testing.assert_allclose(model20.A @ v, m.eigenvalue * v, atol=1e-10)
+        if not m.oscillatory:
+            assert m.time_constant == pytest.approx(-1 / m.eigenvalue.real)
+    assert select_mode(modes, 3) is modes[3]
+    with pytest.raises(ConfigError, match="out of range"):
+        select_mode(modes, 9)
+    with pytest.raises(ConfigError, match="expected 'fastest'"):
+        select_mode(modes, "slowest")
+
+
+@pytest.mark.parametrize("name", SHIPPED_WASHOUTS)
+def test_one_go_agrees(model20, washouts, name):
+    """Thesis method (combined eigenvectors with a unity bypass) = H(lambda) y_v, to 1e-9.
+
+    Absolute for the analysis mode; relative for the slow modes, whose fx component is so small that
+    the ratio reaches 1e4 (mode 6 with emd-ah64)."""
+    modes = eigenmodes(model20)
+    for mode in (select_mode(modes, "fastest"), modes[2], modes[6]):
+        a = distortion(washouts[name], mode)
+        b = distortion_one_go(model20, washouts[name], mode)
+        for c in ("q", "fx", "fz"):
+            scale = 1.0 if mode.index == 0 else max(1.0, abs(a.ratio[c]))
+            assert abs(a.ratio[c] - b.ratio[c]) < 1e-9 * scale
+
+
+def test_distortion_independent_of_eigenvector_scale(washouts, fastest_mode):
+    from dataclasses import replace
+
+    scaled = replace(fastest_mode, perceived=fastest_mode.perceived * (3 - 2j))
+    a, b = distortion(washouts["emd-ch47"], fastest_mode), distortion(washouts["emd-ch47"], scaled)
+    for c in ("q", "fx", "fz"):
+        assert a.ratio[c] == pytest.approx(b.ratio[c], rel=1e-12)
+
+
+def test_heave_only_distortion(washouts, fastest_mode):
+    d = distortion(washouts["heave-only"], fastest_mode)
+    lam = fastest_mode.eigenvalue
+    assert d.gain("fz") == pytest.approx(abs(lam**2 / (lam**2 + lam + 0.25)), rel=1e-12)
+    assert d.gain("q") == 0 and d.phase_deg("q") is None  # no pitch cue at all
