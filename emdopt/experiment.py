@@ -83,8 +83,9 @@ def _read_text(source) -> tuple[str, str]:
 def _integer(text: str, what: str, where: str) -> int:
     text = text.strip()
     if not _INTEGER.fullmatch(text):
-        shown = repr(text) if text else "empty"
-        raise ConfigError(f"{where}: {what} {shown} is not an integer" if text else f"{where}: {what} is empty")
+        if not text:
+            raise ConfigError(f"{where}: {what} is empty")
+        raise ConfigError(f"{where}: {what} {text!r} is not an integer")
     return int(text)
 
 
@@ -93,7 +94,8 @@ def _parse(text: str, name: str) -> tuple[Run, ...]:
     try:
         header = next(reader)
     except StopIteration:
-        raise ConfigError(f"{name}: empty file (expected a header line with {', '.join(REQUIRED_COLUMNS)}, mfr)") from None
+        expected = ", ".join((*REQUIRED_COLUMNS, "mfr"))
+        raise ConfigError(f"{name}: empty file (expected a header line with {expected})") from None
     except csv.Error as exc:
         raise ConfigError(f"{name}: line 1: {exc}") from None
     columns = [h.strip().lower() for h in header]
@@ -202,7 +204,9 @@ def analyse_file(
     method : {"newton", "mm"}
         Bradley-Terry fitting method.
     """
-    pairs: Sequence[tuple[str, int]] = [parse_exclude(e) if isinstance(e, str) else (str(e[0]), int(e[1])) for e in exclude]
+    pairs: Sequence[tuple[str, int]] = [
+        parse_exclude(e) if isinstance(e, str) else (str(e[0]), int(e[1])) for e in exclude
+    ]
     runs = load_runs(source)
     try:
         return analyse_preference(runs, pairs, method=method)

@@ -196,12 +196,21 @@ def validate_runs(runs: Sequence[Run]) -> None:
 
 
 def _check_exclusions(runs: Sequence[Run], exclude: Iterable[tuple[str, int]]) -> tuple[tuple[str, int], ...]:
-    present = {(r.participant, r.run) for r in runs}
+    groups = _by_participant(runs)
     out: list[tuple[str, int]] = []
     for participant, run in exclude:
         key = (str(participant), int(run))
-        if key not in present:
-            raise ConfigError(f"cannot exclude run {key[1]} of participant {key[0]}: no such run")
+        seq = groups.get(key[0])
+        if seq is None:
+            raise ConfigError(
+                f"cannot exclude {key[0]}:{key[1]}: no such run (no participant {key[0]!r}; "
+                f"participants are {', '.join(groups)})"
+            )
+        if all(r.run != key[1] for r in seq):
+            raise ConfigError(
+                f"cannot exclude {key[0]}:{key[1]}: no such run (participant {key[0]} has runs "
+                f"{seq[0].run}..{seq[-1].run})"
+            )
         if key not in out:
             out.append(key)
     return tuple(out)
@@ -229,9 +238,8 @@ def comparisons(runs: Sequence[Run], exclude: Iterable[tuple[str, int]] = ()) ->
         for prev, cur in zip(seq, seq[1:]):
             if (participant, prev.run) in dropped or (participant, cur.run) in dropped:
                 continue
-            out.append(
-                Comparison(participant, cur.run, cur.condition, prev.condition, cur.compared_to_previous == BETTER)
-            )
+            preferred = cur.compared_to_previous == BETTER
+            out.append(Comparison(participant, cur.run, cur.condition, prev.condition, preferred))
     return out
 
 

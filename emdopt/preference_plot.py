@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Sequence
 
 import numpy as np
+from matplotlib import colormaps
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
@@ -18,8 +19,6 @@ __all__ = ["plot_preference"]
 
 
 def _condition_colours(conditions: Sequence[str]) -> dict[str, tuple]:
-    from matplotlib import colormaps
-
     cmap = colormaps["tab10"]
     return {c: cmap(k % 10) for k, c in enumerate(conditions)}
 

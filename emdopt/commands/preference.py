@@ -52,13 +52,21 @@ def _warnings(result: PreferenceResult) -> list[str]:
     lines = []
     for cond, kind in bt.boundary.items():
         if kind == UNBOUNDED:
-            why = "never loses a comparison" if cond in bt.never_loses else "loses only to conditions of unbounded strength"
+            why = (
+                "never loses a comparison"
+                if cond in bt.never_loses
+                else "loses only to conditions of unbounded strength"
+            )
             lines.append(
                 f"condition {cond} {why}: its Bradley-Terry strength is unbounded (maximum-likelihood "
                 "estimate at infinity; no standard error; the other strengths are normalised without it)"
             )
         else:
-            why = "never wins a comparison" if cond in bt.never_wins else "wins only against conditions of zero strength"
+            why = (
+                "never wins a comparison"
+                if cond in bt.never_wins
+                else "wins only against conditions of zero strength"
+            )
             lines.append(
                 f"condition {cond} {why}: its Bradley-Terry strength is 0 (maximum-likelihood estimate "
                 "on the boundary; no standard error)"
@@ -86,13 +94,11 @@ def _report(result: PreferenceResult, source: str) -> str:
 
     out += ["", "Preference score (comparisons won: each comparison gives +1 to the preferred condition)"]
     people = result.participants
+    by_p = result.preference_score_by_participant
     out.append(
         table(
             ["condition", *[f"participant {p}" for p in people], "mean"],
-            [
-                [c, *[result.preference_score_by_participant[p][c] for p in people], _fmt(result.preference_score[c], 2)]
-                for c in conds
-            ],
+            [[c, *[by_p[p][c] for p in people], _fmt(result.preference_score[c], 2)] for c in conds],
         )
     )
 
