@@ -456,3 +456,133 @@ def washout_to_yaml(washout: Washout, comment: str = "") -> str:
 
 def _r(v: float) -> float:
     return float(f"{float(v):.6g}")
+
+
+# ----------------------------------------------------------------------------------------------
+# platforms
+
+
+def get_platform(name_or_path: str | os.PathLike):
+    """Load a motion platform by shipped name (``srs``) or YAML file path."""
+    return load_platform(resolve("platforms", name_or_path))
+
+
+def load_platform(path: str | os.PathLike):
+    """Read and validate a platform file (schema documented in configs/platforms/README.md)."""
+    from .hexapod import HexapodGeometry
+    from .platform import AxisLimits, BoxPlatform, HexapodPlatform, JackLimits
+
+    ck = Checker(path)
+    doc = ck.mapping(load_yaml(path), "")
+    kind = ck.text(doc, "kind")
+    name = ck.text(doc, "name")
+    desc = ck.text(doc, "description", default="")
+    if kind == "hexapod":
+        ck.keys(doc, "", ["name", "kind", "geometry", "jacks"], ["description", "source", "reference_point_m"])
+        geo = ck.mapping(doc["geometry"], "geometry", ck.line_of(doc, "geometry"))
+        ref = np.zeros(3)
+        if doc.get("reference_point_m") is not None:
+            ref = ck.matrix({"reference_point_m": [doc["reference_point_m"]]} if isinstance(doc["reference_point_m"], list)
+                            else doc, "reference_point_m", "", (1, 3))[0]
+        if "upper_joints_m" in geo or "lower_joints_m" in geo:
+            ck.keys(geo, "geometry", ["upper_joints_m", "lower_joints_m"])
+            upper = ck.matrix(geo, "upper_joints_m", "geometry", (6, 3))
+            lower = ck.matrix(geo, "lower_joints_m", "geometry", (6, 3))
+            geometry = HexapodGeometry(upper, lower, ref)
+        else:
+            keys = ["upper_radius_m", "lower_radius_m", "upper_spacing_deg", "lower_spacing_deg", "neutral_height_m"]
+            ck.keys(geo, "geometry", keys)
+            v = {k: ck.number(geo, k, "geometry", lo=0, lo_open=True) for k in keys}
+            for k in ("upper_spacing_deg", "lower_spacing_deg"):
+                if v[k] >= 120:
+                    ck.fail(f"geometry.{k}", f"must be < 120 deg, found {v[k]:g}", ck.line_of(geo, k))
+            geometry = HexapodGeometry.from_radii(v["upper_radius_m"], v["lower_radius_m"],
+                                                  math.radians(v["upper_spacing_deg"]),
+                                                  math.radians(v["lower_spacing_deg"]), v["neutral_height_m"], ref)
+        jk = ck.mapping(doc["jacks"], "jacks", ck.line_of(doc, "jacks"))
+        ck.keys(jk, "jacks", ["min_length_m", "max_length_m"], ["max_velocity_m_s", "max_acceleration_m_s2"])
+        lo = ck.number(jk, "min_length_m", "jacks", lo=0, lo_open=True, unit="m")
+        hi = ck.number(jk, "max_length_m", "jacks", lo=0, lo_open=True, unit="m")
+        if hi <= lo:
+            ck.fail("jacks.max_length_m", f"must exceed min_length_m ({lo:g} m), found {hi:g}", ck.line_of(jk, "max_length_m"))
+        opt = {}
+        for k in ("max_velocity_m_s", "max_acceleration_m_s2"):
+            opt[k] = None if jk.get(k) is None else ck.number(jk, k, "jacks", lo=0, lo_open=True)
+        neutral = geometry.neutral_lengths()
+        if np.any(neutral <= lo) or np.any(neutral >= hi):
+            ck.fail("geometry", f"neutral leg lengths {neutral.min():.4f}..{neutral.max():.4f} m are outside the jack "
+                    f"limits [{lo:g}, {hi:g}] m", ck.line_of(doc, "geometry"))
+        return HexapodPlatform(name, geometry, JackLimits(lo, hi, opt["max_velocity_m_s"], opt["max_acceleration_m_s2"]), desc)
+    if kind == "box":
+        ck.keys(doc, "", ["name", "kind", "axes"], ["description", "source"])
+        axes_doc = ck.mapping(doc["axes"], "axes", ck.line_of(doc, "axes"))
+        ck.keys(axes_doc, "axes", [], ["x", "z", "theta"])
+        axes = {}
+        for axis, ax in axes_doc.items():
+            pre = f"axes.{axis}"
+            if ax is None:
+                axes[axis] = AxisLimits()
+                continue
+            ax = ck.mapping(ax, pre, ck.line_of(axes_doc, axis))
+            rot = axis == "theta"
+            u = "deg" if rot else "m"
+            names = [f"min_{u}", f"max_{u}", f"max_velocity_{u}_s", f"acceleration_{u}_s2"]
+            ck.keys(ax, pre, [], names)
+            conv = math.radians if rot else float
+            vals = {}
+            for k in names[:3]:
+                vals[k] = None if ax.get(k) is None else conv(ck.number(ax, k, pre, unit=u))
+            if vals[names[0]] is not None and vals[names[0]] >= 0:
+                ck.fail(f"{pre}.{names[0]}", "must be < 0 (below neutral)", ck.line_of(ax, names[0]))
+            if vals[names[1]] is not None and vals[names[1]] <= 0:
+                ck.fail(f"{pre}.{names[1]}", "must be > 0 (above neutral)", ck.line_of(ax, names[1]))
+            acc = None
+            if ax.get(names[3]) is not None:
+                a = ck.matrix({names[3]: [ax[names[3]]]} if isinstance(ax[names[3]], list) else ax, names[3], pre, (1, 2))[0]
+                if not a[0] < 0 < a[1]:
+                    ck.fail(f"{pre}.{names[3]}", f"expected [min, max] with min < 0 < max, found {list(a)}", ck.line_of(ax, names[3]))
+                acc = (conv(a[0]), conv(a[1]))
+            axes[axis] = AxisLimits(vals[names[0]], vals[names[1]], vals[names[2]], acc)
+        return BoxPlatform(name, axes, desc)
+    ck.fail("kind", f"expected 'hexapod' or 'box', found {kind!r}", ck.line_of(doc, "kind"))
+
+
+# ----------------------------------------------------------------------------------------------
+# tasks
+
+
+def get_task(name_or_path: str | os.PathLike):
+    """Load a task by shipped name (``accel-decel``) or YAML file path."""
+    return load_task(resolve("tasks", name_or_path))
+
+
+def load_task(path: str | os.PathLike):
+    """Read and validate a task file (schema documented in configs/tasks/README.md)."""
+    from .tasks import KINDS, Task
+
+    ck = Checker(path)
+    doc = ck.mapping(load_yaml(path), "")
+    ck.keys(doc, "", ["name", "kind", "duration_s", "step_s"], ["description", "parameters"])
+    kind = ck.text(doc, "kind")
+    if kind not in KINDS:
+        ck.fail("kind", f"expected one of {', '.join(KINDS)}, found {kind!r}", ck.line_of(doc, "kind"))
+    duration = ck.number(doc, "duration_s", "", lo=0, lo_open=True, hi=3600, unit="s")
+    step = ck.number(doc, "step_s", "", lo=0, lo_open=True, hi=1, unit="s")
+    if step > duration / 2:
+        ck.fail("step_s", f"must be at most half of duration_s ({duration:g} s), found {step:g}", ck.line_of(doc, "step_s"))
+    params: dict[str, object] = {}
+    if doc.get("parameters") is not None:
+        pm = ck.mapping(doc["parameters"], "parameters", ck.line_of(doc, "parameters"))
+        ck.keys(pm, "parameters", [], list(KINDS[kind]))
+        for k in pm:
+            if k == "mode":
+                v = pm[k]
+                if not (v == "fastest" or (isinstance(v, int) and not isinstance(v, bool) and v >= 0)):
+                    ck.fail("parameters.mode", f"expected 'fastest' or a mode index, found {v!r}", ck.line_of(pm, k))
+                params[k] = v
+            elif k.endswith("_kt"):
+                params[k] = ck.number(pm, k, "parameters", lo=0, unit="kt")
+            else:
+                params[k] = ck.number(pm, k, "parameters", lo=0, lo_open=not k.startswith(("start_s", "hover")))
+    return Task(name=ck.text(doc, "name"), kind=kind, duration_s=duration, step_s=step, parameters=params,
+                description=ck.text(doc, "description", default=""))

@@ -121,6 +121,8 @@ class LinearModel:
     trim_kt: float
     scas: bool
     note: str = ""
+    trim: Mapping[str, float] | None = None
+    """Trim state of the linearisation point: u, w [m/s], theta [rad], q [rad/s]."""
 
     @property
     def n_states(self) -> int:
@@ -211,6 +213,7 @@ def build_model(vehicle: Vehicle, speed_kt: float = 20.0, scas: bool | None = No
         with a ``note`` saying so.
     """
     A, B, Cy, Dy = airframe_matrices(vehicle, speed_kt)
+    trim = {k: float(vehicle.trim_point(speed_kt).trim[k]) for k in TRIM_REQUIRED}
     has_scas = vehicle.scas is not None and abs(vehicle.scas.speed_kt - speed_kt) < 1e-9
     note = ""
     if scas and not has_scas:
@@ -225,10 +228,10 @@ def build_model(vehicle: Vehicle, speed_kt: float = 20.0, scas: bool | None = No
     elif scas is None:
         scas = True
     if not scas:
-        return LinearModel(A, B, Cy, Dy, STATES, CONTROLS, OUTPUTS, vehicle.name, speed_kt, False, note)
+        return LinearModel(A, B, Cy, Dy, STATES, CONTROLS, OUTPUTS, vehicle.name, speed_kt, False, note, trim)
     s = vehicle.scas
     E, F = s.wiring()
     Acl, Bcl, Ccl, Dcl = (np.array(m) for m in closed_loop_function(s.A.shape[0], s.B.shape[1], s.C.shape[0])(
         A, B, Cy, Dy, s.A, s.B, s.C, s.D, E, F, s.output_gain))
     states = STATES + tuple(f"scas{i + 1}" for i in range(s.A.shape[0]))
-    return LinearModel(Acl, Bcl, Ccl, Dcl, states, CONTROLS, OUTPUTS, vehicle.name, speed_kt, True, note)
+    return LinearModel(Acl, Bcl, Ccl, Dcl, states, CONTROLS, OUTPUTS, vehicle.name, speed_kt, True, note, trim)

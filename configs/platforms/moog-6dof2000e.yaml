@@ -1,0 +1,11 @@
+# MOOG 6DOF2000E small electric hexapod, described by its per-DOF datasheet limits
+# (EMD-REFERENCE sec. 7). z is down: the heave acceleration limits -0.5 g / +0.7 g are entered as
+# printed, in that frame.
+name: moog-6dof2000e
+kind: box
+description: MOOG 6DOF2000E electric hexapod, per-DOF limits
+source: MOOG 6DOF2000E datasheet
+axes:
+  x: {min_m: -0.241, max_m: 0.259, max_velocity_m_s: 0.5, acceleration_m_s2: [-5.886, 5.886]}
+  z: {min_m: -0.178, max_m: 0.178, max_velocity_m_s: 0.3, acceleration_m_s2: [-4.905, 6.867]}
+  theta: {min_deg: -22, max_deg: 22, max_velocity_deg_s: 30, acceleration_deg_s2: [-500, 500]}

@@ -1,0 +1,101 @@
+"""Hexapod (Stewart platform) inverse kinematics for longitudinal motion.
+
+Frames: x forward, y right, z down. The upper gimbal points are given in the moving platform frame
+(upper gimbal plane at z = 0 in the neutral pose), the lower points in the fixed base frame. The pose
+of the simulator is that of a *reference point* (by default the design eye point, above the upper
+plane) displaced by surge x and heave z and pitched by theta (nose up positive) from neutral.
+
+References
+----------
+EMD-REFERENCE sec. 7: SIMONA Research Simulator (SRS) geometry from its public motion-limiter
+source; neutral leg length 2.7061 m.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class HexapodGeometry:
+    """Joint coordinates of a six-legged platform.
+
+    Parameters
+    ----------
+    upper : ndarray (6, 3)
+        Upper gimbal points in the platform frame [m].
+    lower : ndarray (6, 3)
+        Lower gimbal points in the base frame [m]; leg i joins upper i to lower i.
+    reference_point : ndarray (3,)
+        Point whose motion the washout commands, in the platform frame [m] (z down: negative is
+        above the upper plane).
+    """
+
+    upper: np.ndarray
+    lower: np.ndarray
+    reference_point: np.ndarray
+
+    @classmethod
+    def from_radii(cls, upper_radius: float, lower_radius: float, upper_spacing: float, lower_spacing: float,
+                   neutral_height: float, reference_point=(0.0, 0.0, 0.0)) -> "HexapodGeometry":
+        """Symmetric hexapod from gimbal radii [m], pair spacings [rad] and neutral height [m].
+
+        Upper points (z = 0), k = 0, 1, 2: at angles ``+a_u/2 + k 120 deg`` and
+        ``-a_u/2 + (k+1) 120 deg``; lower points (z = neutral_height) at ``60 deg - a_l/2 + k 120 deg``
+        and ``60 deg + a_l/2 + k 120 deg`` (the SRS convention, EMD-REFERENCE sec. 7).
+        """
+        upper, lower = [], []
+        for k in range(3):
+            base = np.radians(120.0 * k)
+            for a in (base + upper_spacing / 2, base + np.radians(120.0) - upper_spacing / 2):
+                upper.append([upper_radius * np.cos(a), upper_radius * np.sin(a), 0.0])
+            for a in (base + np.radians(60.0) - lower_spacing / 2, base + np.radians(60.0) + lower_spacing / 2):
+                lower.append([lower_radius * np.cos(a), lower_radius * np.sin(a), neutral_height])
+        return cls(np.array(upper), np.array(lower), np.asarray(reference_point, dtype=float))
+
+    def neutral_lengths(self) -> np.ndarray:
+        """Leg lengths in the neutral pose [m]."""
+        return np.linalg.norm(self.upper - self.lower, axis=1)
+
+    def legs(self, x, z, theta, xd=None, zd=None, thetad=None):
+        """Leg lengths [m] and, with the rates given, leg velocities [m/s].
+
+        Parameters
+        ----------
+        x, z : array_like
+            Surge and heave of the reference point from neutral [m].
+        theta : array_like
+            Pitch angle [rad], nose up positive.
+        xd, zd, thetad : array_like, optional
+            Their rates [m/s, m/s, rad/s].
+
+        Returns
+        -------
+        lengths : ndarray (..., 6)
+        velocities : ndarray (..., 6) or None
+        """
+        x, z, theta = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (x, z, theta)))
+        c, s = np.cos(theta)[..., None], np.sin(theta)[..., None]
+        px, py, pz = self.upper[:, 0], self.upper[:, 1], self.upper[:, 2]
+        rx, rz = self.reference_point[0], self.reference_point[2]
+        # R = rotation about y by theta (z down, nose up): R p = (c px + s pz, py, -s px + c pz)
+        # upper-frame origin: o = r + d - R r, with d = (x, 0, z)
+        ox = rx + x[..., None] - (c * rx + s * rz)
+        oz = rz + z[..., None] - (-s * rx + c * rz)
+        wx = ox + c * px + s * pz
+        wy = np.broadcast_to(py, wx.shape)
+        wz = oz - s * px + c * pz
+        lx, ly, lz = wx - self.lower[:, 0], wy - self.lower[:, 1], wz - self.lower[:, 2]
+        lengths = np.sqrt(lx * lx + ly * ly + lz * lz)
+        if xd is None:
+            return lengths, None
+        xd, zd, thetad = (np.broadcast_to(np.asarray(v, dtype=float), x.shape)[..., None] for v in (xd, zd, thetad))
+        # d/dt of the upper point: d' + omega x (R (p - r)), omega = (0, thetad, 0)
+        qx = c * (px - rx) + s * (pz - rz)
+        qz = -s * (px - rx) + c * (pz - rz)
+        vx = xd + thetad * qz
+        vz = zd - thetad * qx
+        velocities = (lx * vx + lz * vz) / lengths
+        return lengths, velocities

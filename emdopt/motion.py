@@ -1,0 +1,123 @@
+"""Time simulation of the washout driven by a task: simulator pose and felt cues.
+
+The linear part of the CWA (:func:`emdopt.washout.state_space` with the tilt loop split open) is
+discretised once with an exact zero-order hold at the task's step; the tilt-coordination angle is
+passed through the rate limiter at every step (the real nonlinearity, EMD-REFERENCE sec. 3), and the
+limited angle and rate drive the rest of the washout. The washout sees the task's perceived signals
+relative to their initial values: the simulator starts at rest in its neutral pose.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .platform import Pose
+from .tasks import TaskHistory, _discretise
+from .washout import Washout
+
+
+@dataclass(frozen=True)
+class MotionHistory:
+    """Simulated washout response.
+
+    Attributes
+    ----------
+    t : ndarray (N,) [s]
+    vehicle : ndarray (N, 3)
+        Washout inputs q_v [rad/s], fx_v, fz_v [m/s^2] (relative to the task's start).
+    felt : ndarray (N, 3)
+        Simulator cues q_s [rad/s], fx_s, fz_s [m/s^2].
+    pose : Pose
+        Simulator pose of the reference point and its rates.
+    tilt_raw, tilt : ndarray (N,)
+        Tilt-coordination angle before and after the rate limiter [rad].
+    tilt_rate_limited : bool
+        The limiter was active at some step.
+    """
+
+    t: np.ndarray
+    vehicle: np.ndarray
+    felt: np.ndarray
+    pose: Pose
+    tilt_raw: np.ndarray
+    tilt: np.ndarray
+    tilt_rate_limited: bool
+    washout: str
+
+
+def simulate_washout(washout: Washout, history: TaskHistory, rate_limit: bool = True) -> MotionHistory:
+    """Run the CWA along a task.
+
+    Parameters
+    ----------
+    washout : Washout
+    history : TaskHistory
+        Supplies t [s] (uniform step) and the perceived signals q, fx, fz.
+    rate_limit : bool
+        Apply the tilt-rate limit ``washout.tilt_rate_limit`` [rad/s] (default); without it the
+        simulation is the linear washout.
+    """
+    t = history.t
+    dt = history.dt
+    u_v = history.outputs - history.outputs[0]
+    ss = washout.state_space(split_rate_limit=True)
+    names = ss.outputs
+    n = ss.A.shape[0]
+    N = len(t)
+    Y = np.zeros((N, len(names)))
+    raw = np.zeros(N)
+    lim = np.zeros(N)
+    limited = False
+    if "theta_tc_raw" not in names:
+        # no tilt coordination: the washout is linear
+        Ad, Bd = _discretise(ss.A, ss.B, dt)
+        x = np.zeros(n)
+        for k in range(N):
+            Y[k] = ss.C @ x + ss.D @ u_v[k]
+            x = Ad @ x + Bd @ u_v[k]
+    else:
+        # Steps on which the limiter is inactive use the unsplit washout, exact for the linear CWA;
+        # steps on which it acts feed the limited tilt angle and rate (held over the step) to the
+        # rest of the washout. Both realisations share their states.
+        full = washout.state_space()
+        Ad, Bd = _discretise(full.A, full.B, dt)
+        Ad_s, Bd_s = _discretise(ss.A, ss.B, dt)
+        i_raw, i_rate = names.index("theta_tc_raw"), names.index("q_tc_raw")
+        max_step = washout.tilt_rate_limit * dt
+        x = np.zeros(n)
+        tracking = True
+        rate = 0.0
+        for k in range(N):
+            raw[k] = ss.C[i_raw] @ x  # strictly proper: no feed-through
+            if k == 0:
+                lim[k] = raw[k]
+            if tracking:
+                rate = ss.C[i_rate] @ x
+            inp = np.concatenate([u_v[k], [lim[k], rate]])
+            Y[k] = ss.C @ x + ss.D @ inp
+            if k + 1 == N:
+                break
+            x_full = Ad @ x + Bd @ u_v[k]
+            raw_next = ss.C[i_raw] @ x_full
+            step = raw_next - lim[k]
+            if tracking and (not rate_limit or abs(step) <= max_step):
+                x = x_full
+                lim[k + 1] = raw_next
+                continue
+            x = Ad_s @ x + Bd_s @ inp
+            if rate_limit and abs(step) > max_step:
+                limited = True
+                lim[k + 1] = lim[k] + np.sign(step) * max_step
+                rate = np.sign(step) * washout.tilt_rate_limit
+                tracking = False
+            else:
+                lim[k + 1] = raw_next
+                tracking = True
+    col = {nm: Y[:, i] for i, nm in enumerate(names)}
+    pose = Pose(t=t, x=col["x_s"], z=col["z_s"], theta=col["theta_s"], xd=col["xd_s"], zd=col["zd_s"],
+                thetad=col["q_s"])
+    felt = np.stack([col["q_s"], col["fx_s"], col["fz_s"]], axis=1)
+    return MotionHistory(t=t, vehicle=u_v, felt=felt, pose=pose, tilt_raw=raw, tilt=lim,
+                         tilt_rate_limited=limited, washout=washout.name)
