@@ -586,3 +586,131 @@ def load_task(path: str | os.PathLike):
                 params[k] = ck.number(pm, k, "parameters", lo=0, lo_open=not k.startswith(("start_s", "hover")))
     return Task(name=ck.text(doc, "name"), kind=kind, duration_s=duration, step_s=step, parameters=params,
                 description=ck.text(doc, "description", default=""))
+
+
+# ----------------------------------------------------------------------------------------------
+# tuning problems
+
+
+def get_tuning(name_or_path: str | os.PathLike):
+    """Load a tuning problem by shipped name (``default``) or YAML file path."""
+    return load_tuning(resolve("tuning", name_or_path))
+
+
+def load_tuning(path: str | os.PathLike):
+    """Read and validate a tuning file (schema documented in configs/tuning/default.yaml)."""
+    from .tune import TuningConfig
+    from .washout import CUES, PARAMETERS
+
+    ck = Checker(path)
+    doc = ck.mapping(load_yaml(path), "")
+    ck.keys(doc, "", ["name", "structure", "parameters"],
+            ["description", "channels", "weights", "modes", "platform", "tasks", "margin_m", "check_rates",
+             "tilt_rate_limit_deg_s", "step_s", "baselines", "starts", "solver"])
+    sd = ck.mapping(doc["structure"], "structure", ck.line_of(doc, "structure"))
+    ck.keys(sd, "structure", [], ["surge_order", "heave_order", "tilt", "pitch"])
+    surge_order = ck.number(sd, "surge_order", "structure", lo=0, hi=3, integer=True, default=3)
+    heave_order = ck.number(sd, "heave_order", "structure", lo=1, hi=3, integer=True, default=3)
+    tilt = ck.boolean(sd, "tilt", "structure", True)
+    pitch = ck.boolean(sd, "pitch", "structure", True)
+    if doc.get("channels") is not None:
+        ch = ck.mapping(doc["channels"], "channels", ck.line_of(doc, "channels"))
+        ck.keys(ch, "channels", [], ["surge", "heave", "pitch"])
+        if not ck.boolean(ch, "surge", "channels", True):
+            surge_order, tilt = 0, False
+        if not ck.boolean(ch, "heave", "channels", True):
+            heave_order = 0
+        if not ck.boolean(ch, "pitch", "channels", True):
+            pitch = False
+    if surge_order == 0 and not tilt and heave_order == 0 and not pitch:
+        ck.fail("channels", "every channel is switched off: nothing to tune", ck.line_of(doc))
+    structure = WashoutStructure(surge_order, heave_order, tilt, pitch)
+    active = structure.active_parameters()
+    pm = ck.mapping(doc["parameters"], "parameters", ck.line_of(doc, "parameters"))
+    ck.keys(pm, "parameters", [], PARAMETERS)
+    bounds, fixed, start = {}, {}, {}
+    for p in active:
+        pre = f"parameters.{p}"
+        if p not in pm:
+            ck.fail(pre, f"missing: the structure uses this parameter; give {{min, max}} or {{fixed: value}}", ck.line_of(pm))
+        spec = ck.mapping(pm[p], pre, ck.line_of(pm, p))
+        kind = "gain" if p.endswith("gain") else ("damping" if p.endswith("damping") else "frequency")
+        rng = {"gain": dict(lo=GAIN_RANGE[0], hi=GAIN_RANGE[1], lo_open=True),
+               "damping": dict(lo=DAMPING_RANGE[0], hi=DAMPING_RANGE[1], lo_open=True),
+               "frequency": dict(lo=0.0, lo_open=True, hi=100.0)}[kind]
+        unit = "rad/s" if kind == "frequency" else ""
+        if "fixed" in spec:
+            ck.keys(spec, pre, ["fixed"])
+            fixed[p] = ck.number(spec, "fixed", pre, unit=unit, **rng)
+            continue
+        ck.keys(spec, pre, ["min", "max"], ["start"])
+        lo = ck.number(spec, "min", pre, unit=unit, **rng)
+        hi = ck.number(spec, "max", pre, unit=unit, **rng)
+        if hi <= lo:
+            ck.fail(f"{pre}.max", f"must exceed min ({lo:g}), found {hi:g}", ck.line_of(spec, "max"))
+        bounds[p] = (lo, hi)
+        if "start" in spec:
+            start[p] = ck.number(spec, "start", pre, lo=lo, hi=hi, unit=unit)
+    weights = {"q": 1.0, "fx": 0.1, "fz": 1.0}
+    if doc.get("weights") is not None:
+        wd = ck.mapping(doc["weights"], "weights", ck.line_of(doc, "weights"))
+        ck.keys(wd, "weights", [], CUES)
+        weights.update({c: ck.number(wd, c, "weights", lo=0) for c in wd})
+        if sum(weights.values()) <= 0:
+            ck.fail("weights", "at least one channel weight must be > 0", ck.line_of(doc, "weights"))
+    modes = [("fastest", 1.0)]
+    if doc.get("modes") is not None:
+        ml = ck.sequence(doc["modes"], "modes", ck.line_of(doc, "modes"))
+        if not ml:
+            ck.fail("modes", "expected at least one mode", ck.line_of(doc, "modes"))
+        modes = []
+        for i, m in enumerate(ml):
+            pre = f"modes[{i + 1}]"
+            m = ck.mapping(m, pre, ck.line_of(ml, i))
+            ck.keys(m, pre, ["mode"], ["weight"])
+            spec = m["mode"]
+            if not (spec == "fastest" or (isinstance(spec, int) and not isinstance(spec, bool) and spec >= 0)):
+                ck.fail(f"{pre}.mode", f"expected 'fastest' or a mode index, found {spec!r}", ck.line_of(m, "mode"))
+            modes.append((spec, ck.number(m, "weight", pre, lo=0, lo_open=True, default=1.0)))
+
+    def names(key: str, default: list[str]) -> list[str]:
+        if doc.get(key) is None:
+            return default
+        seq = ck.sequence(doc[key], key, ck.line_of(doc, key))
+        return [ck.text({key: v}, key) for v in seq]
+
+    tasks = names("tasks", ["accel-decel", "mode-excitation"])
+    if not tasks:
+        ck.fail("tasks", "expected at least one task", ck.line_of(doc, "tasks"))
+    starts = {"published": True, "spread": 3, "seed": 1}
+    if doc.get("starts") is not None:
+        sd2 = ck.mapping(doc["starts"], "starts", ck.line_of(doc, "starts"))
+        ck.keys(sd2, "starts", [], ["published", "spread", "seed"])
+        starts["published"] = ck.boolean(sd2, "published", "starts", True)
+        starts["spread"] = ck.number(sd2, "spread", "starts", lo=0, hi=100, integer=True, default=3)
+        starts["seed"] = ck.number(sd2, "seed", "starts", lo=0, integer=True, default=1)
+    solver = {}
+    if doc.get("solver") is not None:
+        so = ck.mapping(doc["solver"], "solver", ck.line_of(doc, "solver"))
+        ck.keys(so, "solver", [], ["max_iter", "tol", "hessian"])
+        if "max_iter" in so:
+            solver["max_iter"] = ck.number(so, "max_iter", "solver", lo=1, integer=True)
+        if "tol" in so:
+            solver["tol"] = ck.number(so, "tol", "solver", lo=0, lo_open=True)
+        if "hessian" in so:
+            h = ck.text(so, "hessian", "solver")
+            if h not in ("exact", "limited-memory"):
+                ck.fail("solver.hessian", f"expected 'exact' or 'limited-memory', found {h!r}", ck.line_of(so, "hessian"))
+            solver["hessian"] = h
+    cfg = TuningConfig(
+        name=ck.text(doc, "name"), structure=structure, bounds=bounds, fixed=fixed, starts_at=start,
+        weights=weights, modes=tuple(modes), platform=ck.text(doc, "platform", default="srs"), tasks=tuple(tasks),
+        margin_m=ck.number(doc, "margin_m", "", lo=0, hi=0.5, unit="m") if "margin_m" in doc else 0.02,
+        check_rates=ck.boolean(doc, "check_rates", "", False),
+        tilt_rate_limit=math.radians(ck.number(doc, "tilt_rate_limit_deg_s", "", lo=0, lo_open=True, unit="deg/s",
+                                               default=3.0)),
+        step_s=ck.number(doc, "step_s", "", lo=0, lo_open=True, hi=0.5, unit="s", default=0.05),
+        baselines=tuple(names("baselines", ["emd-ch47", "emd-ah64", "desdemona"])),
+        published_starts=starts["published"], spread_starts=starts["spread"], seed=starts["seed"],
+        description=ck.text(doc, "description", default=""), solver=solver, path=str(path))
+    return cfg

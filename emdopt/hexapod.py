@@ -77,21 +77,15 @@ class HexapodGeometry:
         velocities : ndarray (..., 6) or None
         """
         x, z, theta = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (x, z, theta)))
-        c, s = np.cos(theta)[..., None], np.sin(theta)[..., None]
-        px, py, pz = self.upper[:, 0], self.upper[:, 1], self.upper[:, 2]
-        rx, rz = self.reference_point[0], self.reference_point[2]
-        # R = rotation about y by theta (z down, nose up): R p = (c px + s pz, py, -s px + c pz)
-        # upper-frame origin: o = r + d - R r, with d = (x, 0, z)
-        ox = rx + x[..., None] - (c * rx + s * rz)
-        oz = rz + z[..., None] - (-s * rx + c * rz)
-        wx = ox + c * px + s * pz
-        wy = np.broadcast_to(py, wx.shape)
-        wz = oz - s * px + c * pz
-        lx, ly, lz = wx - self.lower[:, 0], wy - self.lower[:, 1], wz - self.lower[:, 2]
-        lengths = np.sqrt(lx * lx + ly * ly + lz * lz)
+        lengths = np.stack(self.leg_lengths(x, z, theta, np.cos, np.sin, np.sqrt), axis=-1)
         if xd is None:
             return lengths, None
+        c, s = np.cos(theta)[..., None], np.sin(theta)[..., None]
         xd, zd, thetad = (np.broadcast_to(np.asarray(v, dtype=float), x.shape)[..., None] for v in (xd, zd, thetad))
+        px, pz = self.upper[:, 0], self.upper[:, 2]
+        rx, rz = self.reference_point[0], self.reference_point[2]
+        lx, ly, lz = self._leg_vector(x[..., None], z[..., None], c, s, px, self.upper[:, 1], pz,
+                                      self.lower[:, 0], self.lower[:, 1], self.lower[:, 2])
         # d/dt of the upper point: d' + omega x (R (p - r)), omega = (0, thetad, 0)
         qx = c * (px - rx) + s * (pz - rz)
         qz = -s * (px - rx) + c * (pz - rz)
@@ -99,3 +93,27 @@ class HexapodGeometry:
         vz = zd - thetad * qx
         velocities = (lx * vx + lz * vz) / lengths
         return lengths, velocities
+
+    def _leg_vector(self, x, z, c, s, px, py, pz, bx, by, bz):
+        """Leg vector from lower to upper gimbal (any array type: numpy or CasADi)."""
+        rx, rz = float(self.reference_point[0]), float(self.reference_point[2])
+        # R = rotation about y by theta (z down, nose up): R p = (c px + s pz, py, -s px + c pz);
+        # upper-frame origin o = r + d - R r, with d = (x, 0, z)
+        ox = rx + x - (c * rx + s * rz)
+        oz = rz + z - (-s * rx + c * rz)
+        return ox + c * px + s * pz - bx, py - by, oz - s * px + c * pz - bz
+
+    def leg_lengths(self, x, z, theta, cos, sin, sqrt) -> list:
+        """The six leg lengths [m] as a list, for any array type given its cos, sin and sqrt.
+
+        This is the one definition of the inverse kinematics: :meth:`legs` evaluates it with numpy,
+        the tuner with CasADi symbols.
+        """
+        c, s = cos(theta), sin(theta)
+        out = []
+        for i in range(6):
+            px, py, pz = (float(v) for v in self.upper[i])
+            bx, by, bz = (float(v) for v in self.lower[i])
+            lx, ly, lz = self._leg_vector(x, z, c, s, px, py, pz, bx, by, bz)
+            out.append(sqrt(lx * lx + ly * ly + lz * lz))
+        return out

@@ -1,0 +1,42 @@
+# Default tuning problem for `emdopt tune`: the structure of the EMD-tuned CH-47 set (third-order
+# surge and heave high-passes, tilt coordination, second-order pitch high-pass), gains and
+# break frequencies free within bounds, dampings of the pitch and tilt filters fixed at the SRS
+# default 1.0. The SRS hexapod with a 2 cm margin on every jack limit, along the experiment's
+# accel-decel reposition and the free response of the mode.
+name: default
+description: CH-47 fastest mode, SRS hexapod, accel-decel reposition and mode excitation
+structure:
+  surge_order: 3        # 0 (none), 1, 2 or 3
+  heave_order: 3        # 1, 2 or 3 (set heave: false in channels to switch it off)
+  tilt: true
+  pitch: true
+channels: {surge: true, heave: true, pitch: true}   # false switches a channel off
+parameters:             # free: {min, max} (optionally start); fixed: {fixed: value}
+  surge.gain: {min: 0.1, max: 1.0}
+  surge.natural_frequency: {min: 0.2, max: 3.0}     # rad/s
+  surge.damping: {min: 0.5, max: 1.5}
+  surge.break_frequency: {min: 0.05, max: 2.0}      # rad/s
+  tilt.natural_frequency: {min: 0.2, max: 3.0}      # rad/s
+  tilt.damping: {fixed: 1.0}
+  heave.gain: {min: 0.1, max: 1.0}
+  heave.natural_frequency: {min: 0.2, max: 3.0}     # rad/s
+  heave.damping: {min: 0.5, max: 1.5}
+  heave.break_frequency: {min: 0.05, max: 2.0}      # rad/s
+  pitch.gain: {min: 0.1, max: 1.0}
+  pitch.natural_frequency: {min: 0.1, max: 3.0}     # rad/s
+  pitch.damping: {fixed: 1.0}
+# Channel weights of the cost sum_c w_c |y_s,c / y_v,c - 1|^2. Surge is down-weighted for the
+# CH-47, a mostly coordinated heavy-lift helicopter whose surge cue is weak and mostly tilt
+# (reference sec. 3, notes on set D).
+weights: {q: 1.0, fx: 0.1, fz: 1.0}
+modes:                  # the modes judged, each with a weight
+  - {mode: fastest, weight: 1.0}
+platform: srs
+tasks: [accel-decel, mode-excitation]
+margin_m: 0.02          # kept free on every jack (or axis) limit [m]
+check_rates: false      # also constrain jack / axis velocities and accelerations
+tilt_rate_limit_deg_s: 3.0
+step_s: 0.1             # discretisation of the tasks inside the optimiser [s]
+baselines: [emd-ch47, emd-ah64, desdemona]
+starts: {published: true, spread: 3, seed: 1}
+solver: {max_iter: 300, tol: 1.0e-6, hessian: exact}

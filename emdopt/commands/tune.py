@@ -1,0 +1,192 @@
+"""``emdopt tune``: the EMD-optimal washout set inside the simulator's workspace, compared with the
+published sets."""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+from pathlib import Path
+
+from ._common import add_vehicle_arguments, eigenvalue_text, fmt, json_ready, load_model, mode_dict, print_json, table
+
+OMCT_PROBES = (0.1, 0.3981, 1.0, 3.981)
+"""OMCT frequencies shown in the comparison [rad/s] (four of the twelve test frequencies)."""
+
+
+def register(sub) -> None:
+    p = sub.add_parser("tune", help="optimise a washout set with EMD under workspace limits",
+                       description="Find the washout set that distorts the chosen vehicle eigenmode least while the "
+                                   "simulator stays inside its workspace along the tasks (CasADi + IPOPT), re-check "
+                                   "it with the plain time simulator, and compare it with the published sets.")
+    add_vehicle_arguments(p)
+    p.add_argument("--tuning", default="default", metavar="FILE", help="tuning problem name or YAML file (default: default)")
+    p.add_argument("--platform", metavar="NAME_OR_PATH", help="platform (default: the tuning file's, srs)")
+    p.add_argument("--task", action="append", metavar="NAME_OR_PATH",
+                   help="task, repeatable (default: the tuning file's, accel-decel and mode-excitation)")
+    p.add_argument("--out", metavar="DIR", help="write the optimised set (YAML), a JSON record and figures here")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+    p.set_defaults(func=run, mode=None)
+
+
+def _set_record(vehicle, model, mode, washout, modes, weights, usage, limited, probes) -> dict:
+    from ..tune import emd_cost
+    from .evaluate import evaluation
+
+    ev = evaluation(vehicle, model, mode, washout)
+    feasible = all(u.feasible for u in usage.values()) and not any(limited.values())
+    margins = [u.min_margin_m for u in usage.values() if math.isfinite(u.min_margin_m)]
+    rec = {
+        "params": dict(washout.params), "distortion": ev["distortion"], "cost": emd_cost(washout, modes, weights),
+        "workspace": {"feasible": feasible, "max_stroke_fraction": max(u.max_stroke_fraction for u in usage.values()),
+                      "min_margin_m": min(margins) if margins else None,
+                      "per_task": {k: {"feasible": u.feasible, "max_stroke_fraction": u.max_stroke_fraction,
+                                       "min_margin_m": u.min_margin_m if math.isfinite(u.min_margin_m) else None,
+                                       "first_violation_s": u.first_violation_s, "first_violation": u.first_violation,
+                                       "tilt_rate_limited": limited[k]} for k, u in usage.items()}},
+        "structure": vars(washout.structure),
+    }
+    if probes is not None:
+        from ..omct import omct_response
+
+        r = omct_response(washout, probes)
+        rec["omct"] = {"frequencies_rad_s": list(probes), "gain": {t: r.gain[t].tolist() for t in r.gain}}
+    return rec
+
+
+def run(args) -> int:
+    from .._io import save_figure, write_json, write_text
+    from ..config import get_platform, get_task, get_tuning, get_washout, washout_to_yaml
+    from ..emd import eigenmodes, select_mode
+    from ..tasks import run_task
+    from ..tune import SolverSettings, tune, verify
+
+    say = (lambda msg: None) if args.quiet else (lambda msg: print(f"emdopt tune: {msg}", file=sys.stderr, flush=True))
+    vehicle, model = load_model(args)
+    config = get_tuning(args.tuning)
+    platform = get_platform(args.platform or config.platform)
+    task_names = args.task or list(config.tasks)
+    tasks = [get_task(t) for t in task_names]
+    table_modes = eigenmodes(model)
+    mode_specs = [(args.mode, 1.0)] if args.mode is not None else list(config.modes)
+    modes = [(select_mode(table_modes, spec), w) for spec, w in mode_specs]
+    mode = modes[0][0]
+    histories = [run_task(t, model, mode=mode if t.kind == "mode-excitation" else None) for t in tasks]
+    baselines = {name: get_washout(name) for name in config.baselines}
+    settings = SolverSettings(**dict(config.solver))
+    say(f"tuning {len(config.free)} parameters of the washout for {vehicle.name} at {model.trim_kt:g} kt, mode "
+        f"{mode.index} (lambda = {eigenvalue_text(mode.eigenvalue)} rad/s), on {platform.name} along "
+        f"{', '.join(t.name for t in tasks)}")
+    result = tune(config, modes, platform, histories, baselines, settings, progress=say)
+    say(f"done: {result.status}, cost {result.cost:.5g}, {result.iterations} iterations of the best start, "
+        f"{result.solve_time_s:.2f} s in IPOPT over {len(result.starts)} solves")
+
+    try:
+        import importlib
+
+        importlib.import_module("emdopt.omct")
+        probes = OMCT_PROBES
+    except ModuleNotFoundError:
+        probes = None
+    sets = {"optimised": (result.washout, result.verification, result.tilt_rate_limited)}
+    for name, w in baselines.items():
+        usage, limited = verify(w, platform, histories, config.margin_m)
+        sets[name] = (w, usage, limited)
+    records = {name: _set_record(vehicle, model, mode, w, modes, config.weights, u, l, probes)
+               for name, (w, u, l) in sets.items()}
+    doc = {
+        "vehicle": vehicle.name, "trim_kt": model.trim_kt, "scas": model.scas, "platform": platform.name,
+        "tasks": [t.name for t in tasks], "mode": mode_dict(mode),
+        "modes": [{"index": m.index, "weight": w} for m, w in modes],
+        "weights": dict(config.weights), "margin_m": config.margin_m, "tuning": config.name,
+        "optimised": records["optimised"],
+        "baselines": {k: v for k, v in records.items() if k != "optimised"},
+        "solver": result.solver_dict(),
+        "bounds": {k: list(v) for k, v in config.bounds.items()}, "fixed": dict(config.fixed),
+    }
+    if args.out:
+        out = Path(args.out)
+        if out.exists() and not out.is_dir():
+            from ..errors import ConfigError
+
+            raise ConfigError(f"{out}: --out must be a directory")
+        comment = (f"Optimised by `emdopt {' '.join(sys.argv[1:]) if sys.argv[1:] else 'tune'}`\n"
+                   f"vehicle {vehicle.name} {model.trim_kt:g} kt, mode {mode.index}, platform {platform.name}, "
+                   f"tasks {', '.join(t.name for t in tasks)}, tuning {config.name}\n"
+                   f"cost {result.cost:.6g}; IPOPT {result.status}")
+        files = _write_outputs(out, doc, result, sets, mode, platform, histories, comment)
+        doc["files"] = files
+        say(f"wrote {', '.join(files)} in {out}")
+    if args.json:
+        print_json(doc)
+        return 0
+    _print_table(doc, sets, probes)
+    return 0
+
+
+def _write_outputs(out, doc, result, sets, mode, platform, histories, comment) -> list[str]:
+    from .._io import save_figure, write_json, write_text
+    from ..config import washout_to_yaml
+    from ..emd import distortion
+    from ..motion import simulate_washout
+    from ..platform import workspace_usage
+    from ..workspace_plot import plot_workspace
+
+    out.mkdir(parents=True, exist_ok=True)
+    files = []
+    write_text(out / "optimised.yaml", washout_to_yaml(result.washout, comment))
+    files.append("optimised.yaml")
+    try:
+        from ..phasor_plot import plot_eigenvectors
+
+        fig = plot_eigenvectors(mode, {name: distortion(w, mode) for name, (w, _, _) in sets.items()})
+        save_figure(fig, out / "eigenvectors.png")
+        files.append("eigenvectors.png")
+    except ImportError:
+        pass
+    for h in histories:
+        m = simulate_washout(result.washout, h)
+        u = workspace_usage(platform, m.pose, margin_m=doc["margin_m"])
+        name = f"workspace_{h.name}.png"
+        save_figure(plot_workspace(m, u, platform.name), out / name)
+        files.append(name)
+    doc_files = dict(doc, files=files + ["tune.json"])
+    write_json(out / "tune.json", json_ready(doc_files))
+    files.append("tune.json")
+    return files
+
+
+def _print_table(doc, sets, probes) -> None:
+    from ..washout import PARAMETERS, SYMBOLS, unit_of
+
+    names = list(sets)
+    recs = [doc["optimised"]] + [doc["baselines"][n] for n in names[1:]]
+    m = doc["mode"]
+    print(f"{doc['vehicle']} at {doc['trim_kt']:g} kt, mode {m['index']}: omega_n = {m['omega_n']:.3f} rad/s, "
+          f"zeta = {m['zeta']:.3f}; platform {doc['platform']}, tasks {', '.join(doc['tasks'])}, "
+          f"margin {1000 * doc['margin_m']:.0f} mm")
+    rows = []
+    for p in PARAMETERS:
+        vals = [r["params"].get(p) for r in recs]
+        if all(v is None for v in vals):
+            continue
+        rows.append([f"{SYMBOLS[p]} [{unit_of(p)}]"] + [fmt(v, ".3f") for v in vals])
+    for c in ("q", "fx", "fz"):
+        rows.append([f"{c} gain [-]"] + [fmt(r["distortion"][c]["gain"], ".3f") for r in recs])
+        rows.append([f"{c} phase [deg]"] + [fmt(r["distortion"][c]["phase_deg"], ".1f") for r in recs])
+    rows.append(["EMD cost [-]"] + [fmt(r["cost"], ".4f") for r in recs])
+    rows.append(["peak stroke [%]"] + [f"{100 * r['workspace']['max_stroke_fraction']:.1f}" for r in recs])
+    rows.append(["min margin [mm]"] + [fmt(None if r["workspace"]["min_margin_m"] is None else
+                                           1000 * r["workspace"]["min_margin_m"], ".1f") for r in recs])
+    rows.append(["feasible"] + ["yes" if r["workspace"]["feasible"] else "NO" for r in recs])
+    if probes is not None:
+        labels = {"pitch": "OMCT pitch", "surge": "OMCT surge", "heave": "OMCT heave"}
+        for test, lab in labels.items():
+            for k, w in enumerate(probes):
+                rows.append([f"{lab} {w:.2f} rad/s"] + [fmt(r["omct"]["gain"][test][k], ".3f") for r in recs])
+    print(table(["quantity"] + names, rows))
+    s = doc["solver"]
+    print(f"IPOPT: {s['status']}, {s['iterations']} iterations (best start), {s['starts']} solves, "
+          f"{s['solve_time_s']:.2f} s solving, {s['build_time_s']:.2f} s building the NLP "
+          f"({s['variables']} variables, {s['constraints']} constraints)")

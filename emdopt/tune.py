@@ -1,0 +1,475 @@
+"""The optimising tuner: the washout set that distorts the chosen eigenmodes least while the
+simulator stays inside its workspace.
+
+Build, then solve, then inspect:
+
+- :class:`TuningProblem` builds the nonlinear program once, in CasADi: decision variables are the
+  free washout parameters (bounded), the cost is the Eigenmode Distortion of the chosen modes,
+  ``sum_m w_m sum_c w_c |y_s,c / y_v,c - 1|^2`` (gain and phase together), and the constraints are
+  the platform's limits (leg lengths or axis excursions, with a margin) and the tilt-coordination
+  rate along every task, simulated inside the NLP by an exact-in-the-limit discretisation of the
+  washout (truncated-series zero-order hold at ``step_s``). Exact first and second derivatives
+  come from CasADi; IPOPT solves it.
+- :func:`tune` runs it from several starts (the published sets and spread starts), re-checks the best
+  set with the plain time simulator (:mod:`emdopt.motion`, rate limiter included, at the task's own
+  step) and, if the discretisation let a limit slip, tightens the margin and solves again.
+- :class:`TuningResult` holds the set, its cost, the solver statistics and the verification.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable, Mapping, Sequence
+
+import casadi as ca
+import numpy as np
+
+from ._complex import Cx
+from .emd import Eigenmode, distortion, distortion_ratios
+from .errors import InfeasibleError, SolverError
+from .motion import simulate_washout
+from .platform import BoxPlatform, HexapodPlatform, WorkspaceUsage, workspace_usage
+from .tasks import TaskHistory
+from .washout import CUES, OUTPUTS, PARAMETERS, Washout, WashoutStructure, state_space
+
+_CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+
+SMOOTHING = {"length_m": 0.002, "rate_rad_s": math.radians(0.02)}
+"""Smoothing of the peak-over-time constraints: 2 mm on lengths, 0.02 deg/s on the tilt rate."""
+_INFEASIBLE = ("Infeasible_Problem_Detected",)
+
+
+@dataclass(frozen=True)
+class TuningConfig:
+    """A tuning problem (see configs/tuning/default.yaml for the meaning of each field)."""
+
+    name: str
+    structure: WashoutStructure
+    bounds: Mapping[str, tuple[float, float]]
+    fixed: Mapping[str, float]
+    starts_at: Mapping[str, float] = field(default_factory=dict)
+    weights: Mapping[str, float] = field(default_factory=lambda: {"q": 1.0, "fx": 0.1, "fz": 1.0})
+    modes: Sequence[tuple[Any, float]] = (("fastest", 1.0),)
+    platform: str = "srs"
+    tasks: Sequence[str] = ("accel-decel", "mode-excitation")
+    margin_m: float = 0.02
+    check_rates: bool = False
+    tilt_rate_limit: float = math.radians(3.0)
+    step_s: float = 0.05
+    baselines: Sequence[str] = ("emd-ch47", "emd-ah64", "desdemona")
+    published_starts: bool = True
+    spread_starts: int = 3
+    seed: int = 1
+    description: str = ""
+    solver: Mapping[str, Any] = field(default_factory=dict)
+    path: str | None = None
+
+    @property
+    def free(self) -> tuple[str, ...]:
+        return tuple(p for p in PARAMETERS if p in self.bounds)
+
+
+@dataclass
+class SolverSettings:
+    """IPOPT settings."""
+
+    max_iter: int = 300
+    tol: float = 1e-6
+    hessian: str = "exact"  # or "limited-memory"
+    quiet: bool = True
+    options: dict = field(default_factory=dict)
+
+    def ipopt_options(self) -> dict:
+        opts = {"ipopt.max_iter": self.max_iter, "ipopt.tol": self.tol, "ipopt.hessian_approximation": self.hessian,
+                "ipopt.print_level": 0 if self.quiet else 5, "print_time": False, "ipopt.sb": "yes",
+                "ipopt.mu_strategy": "adaptive", "ipopt.constr_viol_tol": 1e-7,
+                "ipopt.acceptable_tol": 1e-5, "ipopt.acceptable_iter": 5}
+        opts.update(self.options)
+        return opts
+
+
+def cost_terms(ratios: Mapping[str, Any], weights: Mapping[str, float]) -> Any:
+    """``sum_c w_c |r_c - 1|^2`` for complex ratios (numbers or :class:`Cx` expressions)."""
+    total = 0
+    for c in CUES:
+        r = ratios[c]
+        if isinstance(r, Cx):
+            d = (r.re - 1) * (r.re - 1) + r.im * r.im
+        else:
+            d = np.abs(np.asarray(r) - 1) ** 2
+        total = total + weights.get(c, 0.0) * d
+    return total
+
+
+def emd_cost(washout: Washout, modes: Sequence[tuple[Eigenmode, float]], weights: Mapping[str, float]) -> float:
+    """The tuner's cost of a washout set, by the ``emdopt evaluate`` code path."""
+    total = 0.0
+    for mode, w in modes:
+        d = distortion(washout, mode)
+        total += w * float(cost_terms(d.ratio, weights))
+    return total
+
+
+def _discrete(A: Any, B: Any, h: float, terms: int = 10) -> tuple[Any, Any]:
+    """Zero-order-hold discretisation by the truncated exponential series (symbolic-friendly).
+
+    ``Phi = sum_k (hA)^k / k!``, ``Gamma = sum_k (hA)^k / (k+1)! h B``; with ``|hA| < 0.5`` ten
+    terms are exact to about 1e-10."""
+    n = A.shape[0]
+    term = ca.SX.eye(n) if isinstance(A, ca.SX) else np.eye(n)
+    Phi, S = term, term
+    for k in range(1, terms + 1):
+        term = (h / k) * (term @ A)
+        Phi = Phi + term
+        S = S + term / (k + 1)
+    return Phi, (h * S) @ B
+
+
+@dataclass
+class StartRecord:
+    label: str
+    status: str
+    iterations: int
+    cost: float | None
+    solve_time_s: float
+    max_violation: float
+
+
+class TuningProblem:
+    """The NLP of one tuning problem, built once and solved from any start.
+
+    Parameters
+    ----------
+    config : TuningConfig
+    modes : sequence of (Eigenmode, weight)
+    platform : HexapodPlatform or BoxPlatform
+    histories : sequence of TaskHistory
+        The tasks, simulated on the vehicle (independent of the washout).
+    settings : SolverSettings
+    margin_m : float, optional
+        Margin on the length limits inside the NLP [m] (default: the config's).
+    """
+
+    def __init__(self, config: TuningConfig, modes: Sequence[tuple[Eigenmode, float]], platform,
+                 histories: Sequence[TaskHistory], settings: SolverSettings | None = None,
+                 margin_m: float | None = None) -> None:
+        t0 = time.perf_counter()
+        self.config = config
+        self.modes = list(modes)
+        self.platform = platform
+        self.histories = list(histories)
+        self.settings = settings or SolverSettings()
+        self.margin_m = config.margin_m if margin_m is None else margin_m
+        self.free = config.free
+        self.lbx = np.array([config.bounds[p][0] for p in self.free])
+        self.ubx = np.array([config.bounds[p][1] for p in self.free])
+        P = ca.SX.sym("p", len(self.free))
+        params = dict(config.fixed)
+        params.update({p: P[i] for i, p in enumerate(self.free)})
+        cost = 0
+        for mode, w in self.modes:
+            r = distortion_ratios(config.structure, params, Cx.of(mode.eigenvalue), list(mode.perceived))
+            cost = cost + w * cost_terms(r, config.weights)
+        self.cost_function = ca.Function("cost", [P], [cost])
+        # the NLP is formulated in MX so that each task simulation stays one compact map
+        g, self.lbg, self.ubg = self._constraints(P, params, None)
+        self.n_constraints = int(g.numel())
+        self.g_function = ca.Function("g", [P], [g])
+        self.solver = None
+        if self.free:
+            nlp = {"x": P, "f": cost, "g": g}
+            self.solver = ca.nlpsol("tune", "ipopt", nlp, self.settings.ipopt_options())
+        self.build_time_s = time.perf_counter() - t0
+
+    @property
+    def n_variables(self) -> int:
+        return len(self.free)
+
+    def _constraints(self, P: ca.SX, params: Mapping[str, Any], X: ca.MX):
+        """Workspace and tilt-rate constraints along every task.
+
+        The washout is simulated over all samples of a task; each limit is then enforced on a
+        smooth upper bound of its peak over time, ``max_k g_k <= s log sum_k exp(g_k / s)``, with
+        smoothing ``s`` of :data:`SMOOTHING` (a few mm): a handful of constraints instead of one per
+        sample and leg, always on the safe side of the true peak.
+        """
+        st = self.config.structure
+        ss = state_space(st, params)
+        n = ss.A.shape[0]
+        if n == 0:
+            return ca.SX(0, 1), np.zeros(0), np.zeros(0)
+        names = ("x_s", "z_s", "theta_s", "xd_s", "zd_s", "q_s", "q_tc")
+        rows = [OUTPUTS.index(nm) for nm in names]
+        h = self.config.step_s
+        Phi, Gam = _discrete(ss.A, ss.B, h)
+        C, D = ss.C[rows, :], ss.D[rows, :]
+        xk, uk = ca.SX.sym("x", n), ca.SX.sym("u", 3)
+        Pm, Gm = ca.SX.sym("Phi", Phi.sparsity()), ca.SX.sym("Gam", Gam.sparsity())
+        step = ca.Function("step", [xk, uk, Pm, Gm], [Pm @ xk + Gm @ uk])
+        margin = 0.0  # applied through the bounds at solve time (see ubg)
+        g_parts, hi, with_margin = [], [], []
+        s_len, s_rate = SMOOTHING["length_m"], SMOOTHING["rate_rad_s"]
+
+        def peak(v, smooth):  # smooth upper bound of max(v) over a row vector
+            return smooth * ca.logsumexp(ca.vec(v) / smooth)
+
+        legs = None
+        if isinstance(self.platform, HexapodPlatform):
+            geo = self.platform.geometry
+            q3 = ca.SX.sym("pose", 3)
+            legs = ca.Function("legs", [q3], [ca.vertcat(*geo.leg_lengths(q3[0], q3[1], q3[2], ca.cos, ca.sin, ca.sqrt))])
+        for hist in self.histories:
+            U = self._task_inputs(hist)
+            N = U.shape[0]
+            states = ca.horzcat(ca.SX.zeros(n, 1), step.mapaccum("sim", N - 1)(ca.SX.zeros(n, 1), ca.DM(U[:-1].T), Phi, Gam))
+            Y = C @ states + D @ ca.DM(U.T)
+            if legs is not None:
+                L = legs.map(N)(Y[0:3, :])
+                j = self.platform.jacks
+                for i in range(6):
+                    g_parts += [peak(L[i, :], s_len), peak(-L[i, :], s_len)]
+                    hi += [j.max_length - margin, -(j.min_length + margin)]
+                    with_margin += [True, True]
+                if self.config.check_rates and j.max_velocity is not None:
+                    Ld = (L[:, 1:] - L[:, :-1]) / h
+                    g_parts.append(peak(ca.vertcat(ca.vec(Ld), -ca.vec(Ld)), s_len / h))
+                    hi.append(j.max_velocity)
+                    with_margin.append(False)
+            else:
+                for k, axis in enumerate(("x", "z", "theta")):
+                    lim = self.platform.axes.get(axis)
+                    if lim is None:
+                        continue
+                    tol, smooth = (0.0, s_rate * 10) if axis == "theta" else (margin, s_len)
+                    if lim.max is not None:
+                        g_parts.append(peak(Y[k, :], smooth))
+                        hi.append(lim.max - tol)
+                        with_margin.append(axis != "theta")
+                    if lim.min is not None:
+                        g_parts.append(peak(-Y[k, :], smooth))
+                        hi.append(-(lim.min + tol))
+                        with_margin.append(axis != "theta")
+                    if self.config.check_rates and lim.max_velocity is not None:
+                        v = Y[5 if axis == "theta" else 3 + k, :]
+                        g_parts.append(peak(ca.horzcat(v, -v), smooth))
+                        hi.append(lim.max_velocity)
+                        with_margin.append(False)
+            if st.tilt:
+                g_parts.append(peak(ca.horzcat(Y[6, :], -Y[6, :]), s_rate))
+                hi.append(self.config.tilt_rate_limit)
+                with_margin.append(False)
+        self._with_margin = np.array(with_margin, dtype=bool)
+        if not g_parts:
+            return ca.SX(0, 1), np.zeros(0), np.zeros(0)
+        hi = np.array(hi, dtype=float)
+        return ca.vertcat(*g_parts), np.full(hi.shape, -np.inf), hi
+
+    # -- evaluation and solution ------------------------------------------------------------------
+
+    def params(self, x: Sequence[float]) -> dict[str, float]:
+        out = dict(self.config.fixed)
+        out.update({p: float(v) for p, v in zip(self.free, x)})
+        return out
+
+    def upper_bounds(self, margin_m: float | None = None) -> np.ndarray:
+        """Upper bounds of the constraints with a margin [m] on the length limits."""
+        m = self.margin_m if margin_m is None else margin_m
+        return self.ubg - m * self._with_margin
+
+    def violation(self, x: Sequence[float], margin_m: float | None = None) -> float:
+        """Largest constraint violation of the NLP at ``x`` (its own discretisation)."""
+        if self.n_constraints == 0:
+            return 0.0
+        g = np.array(self.g_function(np.asarray(x, dtype=float))).ravel()
+        return float(max(0.0, np.max(g - self.upper_bounds(margin_m))))
+
+    def cost(self, x: Sequence[float]) -> float:
+        return float(self.cost_function(np.asarray(x, dtype=float)))
+
+    def solve(self, x0: Sequence[float], label: str = "", margin_m: float | None = None) -> tuple[np.ndarray, StartRecord]:
+        """One IPOPT solve from ``x0`` (clipped into the bounds), with a margin [m] on the length
+        limits (default: the problem's)."""
+        x0 = np.clip(np.asarray(x0, dtype=float), self.lbx, self.ubx)
+        t0 = time.perf_counter()
+        ubg = self.upper_bounds(margin_m)
+        sol = self.solver(x0=x0, lbx=self.lbx, ubx=self.ubx, lbg=self.lbg, ubg=ubg)
+        stats = self.solver.stats()
+        x = np.array(sol["x"]).ravel()
+        rec = StartRecord(label, stats.get("return_status", "unknown"), int(stats.get("iter_count", -1)),
+                          float(sol["f"]), time.perf_counter() - t0, self.violation(x, margin_m))
+        return x, rec
+
+    def _task_inputs(self, hist: TaskHistory) -> np.ndarray:
+        dec = max(1, int(round(self.config.step_s / hist.dt)))
+        if abs(dec * hist.dt - self.config.step_s) > 1e-9 * self.config.step_s:
+            raise SolverError(f"task {hist.name!r}: step {hist.dt:g} s does not divide the tuner's step_s "
+                              f"{self.config.step_s:g} s")
+        y = hist.outputs - hist.outputs[0]
+        return y[::dec]
+
+
+@dataclass
+class TuningResult:
+    """Outcome of :func:`tune`."""
+
+    washout: Washout
+    cost: float
+    status: str
+    iterations: int
+    solve_time_s: float
+    build_time_s: float
+    starts: list[StartRecord]
+    verification: dict[str, WorkspaceUsage]
+    tilt_rate_limited: dict[str, bool]
+    nlp_margin_m: float
+    n_variables: int
+    n_constraints: int
+    rounds: int
+
+    @property
+    def feasible(self) -> bool:
+        return all(u.feasible for u in self.verification.values())
+
+    def solver_dict(self) -> dict:
+        return {"status": self.status, "iterations": self.iterations, "solve_time_s": self.solve_time_s,
+                "build_time_s": self.build_time_s, "starts": len(self.starts), "rounds": self.rounds,
+                "nlp_margin_m": self.nlp_margin_m, "variables": self.n_variables, "constraints": self.n_constraints,
+                "start_log": [vars(s) for s in self.starts]}
+
+
+def verify(washout: Washout, platform, histories: Sequence[TaskHistory], margin_m: float) -> tuple[dict, dict]:
+    """Re-check a set with the plain time simulator (rate limiter on, the tasks' own step)."""
+    usage, limited = {}, {}
+    for h in histories:
+        m = simulate_washout(washout, h)
+        usage[h.name] = workspace_usage(platform, m.pose, margin_m=margin_m)
+        limited[h.name] = m.tilt_rate_limited
+    return usage, limited
+
+
+def start_points(config: TuningConfig, baselines: Mapping[str, Washout]) -> list[tuple[str, np.ndarray]]:
+    """Deterministic starts: the config's start values, the published sets mapped onto the tuned
+    structure (missing parameters at the middle of their bounds), and spread starts."""
+    free = config.free
+    lo = np.array([config.bounds[p][0] for p in free])
+    hi = np.array([config.bounds[p][1] for p in free])
+    mid = (lo + hi) / 2
+    inset = lambda x: np.clip(x, lo + 0.01 * (hi - lo), hi - 0.01 * (hi - lo))
+    starts = []
+    if config.starts_at:
+        starts.append(("config", inset(np.array([config.starts_at.get(p, m) for p, m in zip(free, mid)]))))
+    if config.published_starts:
+        for name, w in baselines.items():
+            starts.append((name, inset(np.array([w.params.get(p, m) for p, m in zip(free, mid)]))))
+    rng = np.random.default_rng(config.seed)
+    for k in range(config.spread_starts):
+        starts.append((f"spread {k + 1}", lo + (hi - lo) * rng.uniform(0.15, 0.85, len(free))))
+    if not starts:
+        starts.append(("middle", mid))
+    return starts
+
+
+def least_motion(config: TuningConfig) -> dict[str, float]:
+    """The set within the bounds that moves the platform least: gains at their minimum, high-pass
+    frequencies at their maximum, tilt low-pass at its minimum."""
+    out = dict(config.fixed)
+    for p, (lo, hi) in config.bounds.items():
+        if p.endswith("gain") or p.startswith("tilt."):
+            out[p] = lo
+        elif p.endswith("frequency"):
+            out[p] = hi
+        else:
+            out[p] = 1.0 if lo <= 1.0 <= hi else lo
+    return out
+
+
+def tune(config: TuningConfig, modes: Sequence[tuple[Eigenmode, float]], platform,
+         histories: Sequence[TaskHistory], baselines: Mapping[str, Washout],
+         settings: SolverSettings | None = None, name: str = "optimised",
+         progress: Callable[[str], None] | None = None, max_rounds: int = 4) -> TuningResult:
+    """Solve the tuning problem and verify the result.
+
+    Raises
+    ------
+    InfeasibleError
+        No set within the bounds keeps the platform inside its limits along the tasks.
+    SolverError
+        IPOPT did not converge from any start.
+    """
+    say = progress or (lambda msg: None)
+    settings = settings or SolverSettings()
+    margin = config.margin_m
+    t_solve = 0.0
+    all_starts: list[StartRecord] = []
+    x_best = None
+    problem = None
+    problem = TuningProblem(config, modes, platform, histories, settings)
+    say(f"NLP: {problem.n_variables} variables, {problem.n_constraints} constraints, built in "
+        f"{problem.build_time_s:.2f} s")
+    for rnd in range(1, max_rounds + 1):
+        if not problem.free:
+            x_best = np.zeros(0)
+            status, iters = "fixed (no free parameter)", 0
+            all_starts.append(StartRecord("fixed", status, 0, problem.cost(x_best), 0.0, problem.violation(x_best)))
+        else:
+            results = []
+            starts = start_points(config, baselines) if x_best is None else [("previous round", x_best)]
+            for k, (label, x0) in enumerate(starts, 1):
+                x, rec = problem.solve(x0, label, margin_m=margin)
+                t_solve += rec.solve_time_s
+                all_starts.append(rec)
+                ok = rec.status in _CONVERGED and rec.max_violation < 1e-6
+                say(f"start {k}/{len(starts)} ({label}): {rec.status}, {rec.iterations} iterations, "
+                    f"cost {rec.cost:.5g}, {'feasible' if ok else f'violation {rec.max_violation:.3g}'} "
+                    f"({rec.solve_time_s:.2f} s)")
+                if ok:
+                    results.append((rec.cost, k, x, rec))
+            if not results:
+                _explain_failure(config, platform, histories, all_starts, margin)
+            cost, _, x_best, rec = min(results, key=lambda r: (round(r[0], 12), r[1]))
+            status, iters = rec.status, rec.iterations
+        washout = Washout(name=name, structure=config.structure, params=problem.params(x_best),
+                          tilt_rate_limit=config.tilt_rate_limit,
+                          description=f"EMD-optimised set ({config.name} tuning, platform {platform.name})")
+        usage, limited = verify(washout, platform, histories, config.margin_m)
+        worst = max((_shortfall(u) for u in usage.values()), default=0.0)
+        if all(u.feasible for u in usage.values()) and not any(limited.values()):
+            say(f"verified by the plain simulator: within limits on every task (round {rnd})")
+            return TuningResult(washout, emd_cost(washout, modes, config.weights), status, iters, t_solve,
+                                problem.build_time_s, all_starts, usage, limited, margin, problem.n_variables,
+                                problem.n_constraints, rnd)
+        if not problem.free:
+            return TuningResult(washout, emd_cost(washout, modes, config.weights), status, iters, t_solve,
+                                problem.build_time_s, all_starts, usage, limited, margin, 0, problem.n_constraints, rnd)
+        margin += max(worst, 1e-3) + 1e-3
+        say(f"the plain simulator found a limit crossed ({worst * 1e3:.1f} mm); tightening the NLP margin to "
+            f"{margin * 1e3:.1f} mm")
+    raise SolverError(f"the optimised set still crosses a limit in the plain simulator after {max_rounds} rounds "
+                      f"of margin tightening (NLP margin {margin:.3f} m)")
+
+
+def _shortfall(u: WorkspaceUsage) -> float:
+    return max(0.0, -u.min_margin_m) if math.isfinite(u.min_margin_m) else 0.0
+
+
+def _explain_failure(config, platform, histories, starts: list[StartRecord], margin: float) -> None:
+    infeasible = any(s.status in _INFEASIBLE or (s.status in _CONVERGED and s.max_violation >= 1e-6)
+                     or s.max_violation > 1e-3 for s in starts)
+    least = Washout("least-motion", config.structure, least_motion(config), config.tilt_rate_limit)
+    usage, _ = verify(least, platform, histories, margin)
+    bad = {k: u for k, u in usage.items() if not u.feasible}
+    if bad or infeasible:
+        if bad:
+            task, u = max(bad.items(), key=lambda kv: kv[1].max_stroke_fraction)
+            detail = (f"even the least-motion set within the bounds (gains at their minimum, high-pass frequencies "
+                      f"at their maximum) uses {100 * u.max_stroke_fraction:.0f} % of the stroke along {task!r} "
+                      f"and crosses a limit at {u.first_violation_s:.2f} s ({u.first_violation})")
+        else:
+            detail = f"IPOPT found no point satisfying the limits (best violation {min(s.max_violation for s in starts):.3g})"
+        raise InfeasibleError(f"no washout set within the tuning bounds keeps {platform.name} inside its limits "
+                              f"(margin {margin:.3f} m) along {', '.join(h.name for h in histories)}: {detail}; "
+                              "widen the bounds, use a larger platform or a gentler task")
+    summary = "; ".join(f"{s.label}: {s.status}" for s in starts)
+    raise SolverError(f"IPOPT did not converge from any start ({summary})")
