@@ -692,7 +692,7 @@ def load_tuning(path: str | os.PathLike):
     solver = {}
     if doc.get("solver") is not None:
         so = ck.mapping(doc["solver"], "solver", ck.line_of(doc, "solver"))
-        ck.keys(so, "solver", [], ["max_iter", "tol", "hessian"])
+        ck.keys(so, "solver", [], ["max_iter", "tol", "hessian", "mu_strategy"])
         if "max_iter" in so:
             solver["max_iter"] = ck.number(so, "max_iter", "solver", lo=1, integer=True)
         if "tol" in so:
@@ -702,6 +702,11 @@ def load_tuning(path: str | os.PathLike):
             if h not in ("exact", "limited-memory"):
                 ck.fail("solver.hessian", f"expected 'exact' or 'limited-memory', found {h!r}", ck.line_of(so, "hessian"))
             solver["hessian"] = h
+        if "mu_strategy" in so:
+            mu = ck.text(so, "mu_strategy", "solver")
+            if mu not in ("monotone", "adaptive"):
+                ck.fail("solver.mu_strategy", f"expected 'monotone' or 'adaptive', found {mu!r}", ck.line_of(so, "mu_strategy"))
+            solver["mu_strategy"] = mu
     cfg = TuningConfig(
         name=ck.text(doc, "name"), structure=structure, bounds=bounds, fixed=fixed, starts_at=start,
         weights=weights, modes=tuple(modes), platform=ck.text(doc, "platform", default="srs"), tasks=tuple(tasks),

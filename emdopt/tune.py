@@ -78,13 +78,14 @@ class SolverSettings:
     max_iter: int = 300
     tol: float = 1e-6
     hessian: str = "exact"  # or "limited-memory"
+    mu_strategy: str = "monotone"  # or "adaptive"
     quiet: bool = True
     options: dict = field(default_factory=dict)
 
     def ipopt_options(self) -> dict:
         opts = {"ipopt.max_iter": self.max_iter, "ipopt.tol": self.tol, "ipopt.hessian_approximation": self.hessian,
                 "ipopt.print_level": 0 if self.quiet else 5, "print_time": False, "ipopt.sb": "yes",
-                "ipopt.mu_strategy": "adaptive", "ipopt.constr_viol_tol": 1e-7,
+                "ipopt.mu_strategy": self.mu_strategy, "ipopt.constr_viol_tol": 1e-7,
                 "ipopt.acceptable_tol": 1e-5, "ipopt.acceptable_iter": 5}
         opts.update(self.options)
         return opts
@@ -203,8 +204,9 @@ class TuningProblem:
         names = ("x_s", "z_s", "theta_s", "xd_s", "zd_s", "q_s", "q_tc")
         rows = [OUTPUTS.index(nm) for nm in names]
         h = self.config.step_s
-        Phi, Gam = _discrete(ss.A, ss.B, h)
-        C, D = ss.C[rows, :], ss.D[rows, :]
+        # numeric when every parameter is fixed: casadi matrices either way
+        Phi, Gam = _discrete(ca.SX(ss.A), ca.SX(ss.B), h)
+        C, D = ca.SX(ss.C)[rows, :], ca.SX(ss.D)[rows, :]
         xk, uk = ca.SX.sym("x", n), ca.SX.sym("u", 3)
         Pm, Gm = ca.SX.sym("Phi", Phi.sparsity()), ca.SX.sym("Gam", Gam.sparsity())
         step = ca.Function("step", [xk, uk, Pm, Gm], [Pm @ xk + Gm @ uk])

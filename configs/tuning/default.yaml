@@ -36,7 +36,7 @@ tasks: [accel-decel, mode-excitation]
 margin_m: 0.02          # kept free on every jack (or axis) limit [m]
 check_rates: false      # also constrain jack / axis velocities and accelerations
 tilt_rate_limit_deg_s: 3.0
-step_s: 0.1             # discretisation of the tasks inside the optimiser [s]
+step_s: 0.2             # discretisation of the tasks inside the optimiser [s]
 baselines: [emd-ch47, emd-ah64, desdemona]
-starts: {published: true, spread: 3, seed: 1}
-solver: {max_iter: 300, tol: 1.0e-6, hessian: exact}
+starts: {published: true, spread: 1, seed: 1}
+solver: {max_iter: 300, tol: 1.0e-6, hessian: exact, mu_strategy: monotone}

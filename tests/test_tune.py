@@ -1,0 +1,162 @@
+"""The optimising tuner: optimality against the published sets and random samples, verification by
+the plain simulator, infeasibility, fixed problems, determinism."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from emdopt.config import get_platform, get_task, get_tuning, get_washout
+from emdopt.emd import distortion
+from emdopt.errors import InfeasibleError
+from emdopt.motion import simulate_washout
+from emdopt.platform import BoxPlatform, AxisLimits, workspace_usage
+from emdopt.tasks import run_task
+from emdopt.tune import SolverSettings, emd_cost, tune, verify
+from emdopt.washout import Washout
+
+# The shipped default problem, with the tasks simulated at 20 Hz instead of 100 Hz to keep the
+# test suite quick (the tuner's own step is 0.2 s either way).
+TASK_STEP = 0.05
+
+
+@pytest.fixture(scope="module")
+def setup(model20, fastest_mode):
+    config = get_tuning("default")
+    platform = get_platform(config.platform)
+    histories = [run_task(get_task(t).with_timing(step_s=TASK_STEP), model20) for t in config.tasks]
+    baselines = {n: get_washout(n) for n in config.baselines}
+    return config, platform, histories, baselines, [(fastest_mode, 1.0)]
+
+
+@pytest.fixture(scope="module")
+def result(setup):
+    config, platform, histories, baselines, modes = setup
+    return tune(config, modes, platform, histories, baselines, SolverSettings(**config.solver))
+
+
+def test_converged_and_verified(result, setup):
+    config, platform, histories, _, _ = setup
+    assert result.status == "Solve_Succeeded"  # KKT conditions met
+    assert result.feasible
+    # re-simulated here by the plain simulator, independently of the tuner's own check
+    for h in histories:
+        m = simulate_washout(result.washout, h)
+        u = workspace_usage(platform, m.pose, margin_m=config.margin_m)
+        assert u.feasible and u.min_margin_m >= 0 and not m.tilt_rate_limited
+        assert np.max(np.abs(np.diff(m.tilt) / h.dt)) <= config.tilt_rate_limit * (1 + 1e-9)
+
+
+def test_cost_recomputed_by_evaluate_path(result, setup):
+    *_, modes = setup
+    config = setup[0]
+    assert result.cost == pytest.approx(emd_cost(result.washout, modes, config.weights), rel=1e-12)
+    d = distortion(result.washout, modes[0][0])
+    manual = sum(config.weights[c] * abs(d.ratio[c] - 1) ** 2 for c in ("q", "fx", "fz"))
+    assert result.cost == pytest.approx(manual, rel=1e-12)
+
+
+def test_no_worse_than_feasible_published_sets(result, setup):
+    config, platform, histories, baselines, modes = setup
+    compared = 0
+    for name, w in baselines.items():
+        usage, limited = verify(w, platform, histories, config.margin_m)
+        if all(u.feasible for u in usage.values()) and not any(limited.values()):
+            compared += 1
+            assert result.cost <= emd_cost(w, modes, config.weights) + 1e-9, name
+    assert compared >= 1
+
+
+def test_no_worse_than_random_feasible_samples(result, setup):
+    config, platform, histories, _, modes = setup
+    rng = np.random.default_rng(2024)
+    lo = np.array([config.bounds[p][0] for p in config.free])
+    hi = np.array([config.bounds[p][1] for p in config.free])
+    best, feasible = np.inf, 0
+    for _ in range(200):
+        params = dict(config.fixed)
+        params.update(zip(config.free, lo + (hi - lo) * rng.uniform(size=len(lo))))
+        w = Washout("sample", config.structure, params, config.tilt_rate_limit)
+        usage, limited = verify(w, platform, histories, config.margin_m)
+        if all(u.feasible for u in usage.values()) and not any(limited.values()):
+            feasible += 1
+            best = min(best, emd_cost(w, modes, config.weights))
+    assert feasible >= 20  # the comparison means something
+    assert result.cost <= best
+
+
+def test_identical_across_runs(result, setup):
+    config, platform, histories, baselines, modes = setup
+    again = tune(config, modes, platform, histories, baselines, SolverSettings(**config.solver))
+    assert dict(again.washout.params) == dict(result.washout.params)
+    assert again.cost == result.cost
+
+
+def test_infeasible_problem_is_explained(setup):
+    config, _, histories, baselines, modes = setup
+    tiny = BoxPlatform("tiny", {"x": AxisLimits(-0.002, 0.002), "z": AxisLimits(-0.002, 0.002),
+                                "theta": AxisLimits(-0.001, 0.001)})
+    with pytest.raises(InfeasibleError, match="no washout set within the tuning bounds keeps tiny inside its limits"):
+        tune(replace(config, spread_starts=0, published_starts=False, margin_m=0.0), modes, tiny, histories[1:],
+             baselines, SolverSettings(**config.solver))
+
+
+def test_all_fixed_reproduces_evaluate(setup, capsys, tmp_path):
+    """A tuning file with every parameter fixed at set C's values gives set C's distortion."""
+    from emdopt.cli import main
+
+    config = setup[0]
+    c = get_washout("emd-ch47")
+    text = ["name: fixed", "structure: {surge_order: 3, heave_order: 3, tilt: true, pitch: true}", "parameters:"]
+    text += [f"  {p}: {{fixed: {v}}}" for p, v in c.params.items()]
+    text += ["tasks: [mode-excitation]", "starts: {published: false, spread: 0}"]
+    f = tmp_path / "fixed.yaml"
+    f.write_text("\n".join(text) + "\n")
+    assert main(["tune", "--tuning", str(f), "--json", "--quiet"]) == 0
+    tuned = json.loads(capsys.readouterr()[0])
+    assert main(["evaluate", "--washout", "emd-ch47", "--json"]) == 0
+    ev = json.loads(capsys.readouterr()[0])
+    assert tuned["solver"]["status"].startswith("fixed")
+    for ch in ("q", "fx", "fz"):
+        assert tuned["optimised"]["distortion"][ch] == ev["distortion"][ch]
+    assert tuned["optimised"]["cost"] == pytest.approx(tuned["baselines"]["emd-ch47"]["cost"], rel=1e-12)
+
+
+def test_cli_out_dir(tmp_path, capsys):
+    """`emdopt tune --out DIR --json`: the optimised YAML loads back as a washout set."""
+    from emdopt.cli import main
+    from emdopt.config import load_washout
+
+    out = tmp_path / "run"
+    cfg = tmp_path / "quick.yaml"
+    from emdopt.config import resolve
+
+    cfg.write_text(resolve("tuning", "default").read_text().replace("tasks: [accel-decel, mode-excitation]",
+                                                                     "tasks: [mode-excitation]"))
+    assert main(["tune", "--tuning", str(cfg), "--out", str(out), "--json", "--quiet"]) == 0
+    doc = json.loads(capsys.readouterr()[0])
+    assert set(doc) >= {"vehicle", "platform", "tasks", "mode", "optimised", "baselines", "solver"}
+    assert set(doc["baselines"]) == {"emd-ch47", "emd-ah64", "desdemona"}
+    assert {"status", "iterations", "solve_time_s", "starts"} <= set(doc["solver"])
+    assert {"feasible", "max_stroke_fraction", "min_margin_m"} <= set(doc["optimised"]["workspace"])
+    w = load_washout(out / "optimised.yaml")
+    for p, v in doc["optimised"]["params"].items():
+        assert w.params[p] == pytest.approx(v, rel=1e-5)
+    record = json.loads((out / "tune.json").read_text())
+    assert record["optimised"]["cost"] == doc["optimised"]["cost"]
+    assert (out / "workspace_mode-excitation.png").stat().st_size > 10_000
+    assert not list(out.glob(".*.tmp"))
+
+
+def test_cli_infeasible_exit_code(tmp_path, capsys):
+    from emdopt.cli import main
+
+    plat = tmp_path / "tiny.yaml"
+    plat.write_text("name: tiny\nkind: box\naxes:\n  x: {min_m: -0.002, max_m: 0.002}\n  z: {min_m: -0.002, max_m: 0.002}\n"
+                    "  theta: {min_deg: -0.05, max_deg: 0.05}\n")
+    code = main(["tune", "--platform", str(plat), "--task", "mode-excitation", "--quiet"])
+    err = capsys.readouterr()[1]
+    assert code == 2 and "no washout set within the tuning bounds keeps tiny" in err and err.count("\n") == 1
