@@ -1,0 +1,133 @@
+"""The tuner against two baselines on the same problem from the same start.
+
+- ``ipopt``: emdopt's solve (CasADi exact derivatives, IPOPT);
+- ``slsqp_fd``: SciPy SLSQP with finite-difference gradients on the same model (the same CasADi
+  cost and constraint functions, evaluated numerically);
+- ``differential_evolution``: a derivative-free global search (SciPy), standing in for the
+  genetic-algorithm tuning other tools use.
+
+For each: wall time, objective reached, largest constraint violation (the NLP's own constraints),
+function evaluations. Then the growth of IPOPT's solve time with task length (a single accel-decel
+task at 20 Hz). Prints a table; ``--json`` adds a last line with the results.
+
+    python benchmarks/bench_tune.py [--json] [--de-maxiter 60]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import time
+from dataclasses import replace
+
+import numpy as np
+from scipy.optimize import NonlinearConstraint, differential_evolution, minimize
+
+from emdopt.config import get_platform, get_task, get_tuning, get_vehicle, get_washout
+from emdopt.emd import eigenmodes, select_mode
+from emdopt.tasks import Task, run_task
+from emdopt.tune import SolverSettings, TuningProblem, start_points
+from emdopt.vehicle import build_model
+
+
+class Counted:
+    def __init__(self, fn):
+        self.fn, self.n = fn, 0
+
+    def __call__(self, x):
+        self.n += 1
+        return self.fn(x)
+
+
+def accel_decel(length: float, step: float) -> Task:
+    base = get_task("accel-decel")
+    return Task(f"accel-decel {length:g} s", base.kind, length, step,
+                {**base.parameters, "accel_time_s": min(20.0, length / 3.5),
+                 "distance_m": 400.0 * min(1.0, length / 70), "hover_before_s": min(5.0, length / 14)})
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--json", action="store_true")
+    ap.add_argument("--de-maxiter", type=int, default=60)
+    args = ap.parse_args()
+
+    config = replace(get_tuning("default"), step_s=0.05)
+    model = build_model(get_vehicle("ch47"), 20)
+    mode = select_mode(eigenmodes(model), "fastest")
+    platform = get_platform(config.platform)
+    histories = [run_task(accel_decel(30.0, 0.05), model), run_task(get_task("mode-excitation").with_timing(step_s=0.05), model)]
+    settings = SolverSettings(**config.solver)
+    problem = TuningProblem(config, [(mode, 1.0)], platform, histories, settings)
+    baselines = {n: get_washout(n) for n in config.baselines}
+    x0 = start_points(config, baselines)[0][1]  # the published set C mapped onto the structure
+    ub = problem.upper_bounds()
+    results = {}
+
+    t0 = time.perf_counter()
+    x, rec = problem.solve(x0, "emd-ch47")
+    wall = time.perf_counter() - t0
+    st = problem.solver.stats()
+    evals = sum(v for k, v in st.items() if k.startswith("n_call_nlp"))
+    results["ipopt"] = {"wall_s": wall, "objective": rec.cost, "max_violation": rec.max_violation, "evaluations": evals,
+                        "status": rec.status}
+
+    cost = Counted(lambda x: problem.cost(x))
+    cons = Counted(lambda x: ub - np.array(problem.g_function(x)).ravel())
+    t0 = time.perf_counter()
+    r = minimize(cost, x0, method="SLSQP", bounds=list(zip(problem.lbx, problem.ubx)),
+                 constraints=[{"type": "ineq", "fun": cons}], options={"maxiter": 500, "ftol": 1e-10})
+    results["slsqp_fd"] = {"wall_s": time.perf_counter() - t0, "objective": float(r.fun),
+                           "max_violation": problem.violation(r.x), "evaluations": cost.n + cons.n,
+                           "status": r.message}
+
+    cost = Counted(lambda x: problem.cost(x))
+    g = Counted(lambda x: np.array(problem.g_function(x)).ravel())
+    t0 = time.perf_counter()
+    r = differential_evolution(cost, list(zip(problem.lbx, problem.ubx)), constraints=[NonlinearConstraint(g, -np.inf, ub)],
+                               seed=1, maxiter=args.de_maxiter, popsize=15, tol=1e-10, polish=False, x0=x0)
+    results["differential_evolution"] = {"wall_s": time.perf_counter() - t0, "objective": float(r.fun),
+                                         "max_violation": problem.violation(r.x), "evaluations": cost.n + g.n,
+                                         "status": f"{r.message} ({args.de_maxiter} generations)"}
+
+    growth = []
+    for length in (15.0, 30.0, 60.0, 120.0):
+        h = run_task(accel_decel(length, 0.05), model)
+        t0 = time.perf_counter()
+        p = TuningProblem(config, [(mode, 1.0)], platform, [h], settings)
+        build = time.perf_counter() - t0
+        _, rec = p.solve(x0, "emd-ch47")
+        growth.append({"task_s": length, "samples": len(h.t[::int(round(config.step_s / h.dt))]), "build_s": build,
+                       "solve_s": rec.solve_time_s, "iterations": rec.iterations, "status": rec.status})
+
+    t0 = time.perf_counter()
+    proc = subprocess.run([sys.executable, "-m", "emdopt", "tune", "--vehicle", "ch47", "--quiet", "--json"],
+                          capture_output=True, text=True)
+    end_to_end = time.perf_counter() - t0
+
+    best = min(r["objective"] for r in results.values() if r["max_violation"] < 1e-6)
+    print("Tuning problem: CH-47 20 kt fastest mode, SRS, 30 s accel-decel + 10 s mode excitation at 20 Hz "
+          f"({problem.n_variables} variables, {problem.n_constraints} constraints; NLP built in "
+          f"{problem.build_time_s:.2f} s), start: set emd-ch47")
+    print(f"{'method':<24}{'wall [s]':>10}{'objective':>12}{'max viol.':>11}{'evaluations':>13}{'vs best':>9}  status")
+    for name, r in results.items():
+        print(f"{name:<24}{r['wall_s']:>10.3f}{r['objective']:>12.6f}{r['max_violation']:>11.2e}{r['evaluations']:>13}"
+              f"{100 * (r['objective'] / best - 1):>8.2f}%  {r['status']}")
+    ip = results["ipopt"]
+    print(f"speed-up of IPOPT: {results['slsqp_fd']['wall_s'] / ip['wall_s']:.1f}x over SLSQP-FD, "
+          f"{results['differential_evolution']['wall_s'] / ip['wall_s']:.1f}x over differential evolution")
+    print("growth with task length (single accel-decel task, 20 Hz):")
+    print(f"{'task [s]':>9}{'samples':>9}{'build [s]':>11}{'solve [s]':>11}{'iterations':>12}")
+    for g_ in growth:
+        print(f"{g_['task_s']:>9.0f}{g_['samples']:>9}{g_['build_s']:>11.3f}{g_['solve_s']:>11.3f}{g_['iterations']:>12}")
+    print(f"`emdopt tune --vehicle ch47` end to end: {end_to_end:.2f} s (exit {proc.returncode})")
+    if args.json:
+        print(json.dumps({"results": {k: {kk: vv for kk, vv in v.items() if kk != "status"} for k, v in results.items()},
+                          "growth": [{"task_s": g_["task_s"], "solve_s": g_["solve_s"]} for g_ in growth],
+                          "end_to_end_s": end_to_end}))
+
+
+if __name__ == "__main__":
+    main()
