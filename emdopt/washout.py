@@ -400,9 +400,13 @@ def _assemble(rows: list[list[Any]], n_cols: int) -> Any:
     if _is_symbolic(entries):
         import casadi as ca
 
-        if not rows or n_cols == 0:
-            return ca.SX(len(rows), n_cols)
-        return ca.vertcat(*[ca.horzcat(*r) for r in rows])
+        # structural zeros stay structural, so that products keep the washout's sparsity
+        M = ca.SX(len(rows), n_cols)
+        for i, r in enumerate(rows):
+            for j, v in enumerate(r):
+                if not (isinstance(v, (int, float)) and v == 0):
+                    M[i, j] = v
+        return M
     return np.array(rows, dtype=float).reshape(len(rows), n_cols)
 
 
