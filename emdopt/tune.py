@@ -239,6 +239,11 @@ class TuningProblem:
                     g_parts.append(peak(ca.vertcat(ca.vec(Ld), -ca.vec(Ld)), s_len / h))
                     hi.append(j.max_velocity)
                     with_margin.append(False)
+                if self.config.check_rates and j.max_acceleration is not None and N > 2:
+                    Ldd = (L[:, 2:] - 2 * L[:, 1:-1] + L[:, :-2]) / h**2
+                    g_parts.append(peak(ca.vertcat(ca.vec(Ldd), -ca.vec(Ldd)), s_len / h**2))
+                    hi.append(j.max_acceleration)
+                    with_margin.append(False)
             else:
                 for k, axis in enumerate(("x", "z", "theta")):
                     lim = self.platform.axes.get(axis)
