@@ -36,6 +36,10 @@ from .washout import CUES, OUTPUTS, PARAMETERS, Washout, WashoutStructure, state
 
 _CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 
+TIE_BREAK = 1e-4
+"""Weight of the mean stroke fraction added to the EMD cost inside the NLP, to make the optimum
+unique where the distortion alone does not decide (small against any real distortion difference)."""
+
 SMOOTHING = {"length_m": 0.002, "rate_rad_s": math.radians(0.02)}
 """Smoothing of the peak-over-time constraints: 2 mm on lengths, 0.02 deg/s on the tilt rate."""
 _INFEASIBLE = ("Infeasible_Problem_Detected",)
@@ -174,13 +178,16 @@ class TuningProblem:
             r = distortion_ratios(config.structure, params, Cx.of(mode.eigenvalue), list(mode.perceived))
             cost = cost + w * cost_terms(r, config.weights)
         self.cost_function = ca.Function("cost", [P], [cost])
+        # Tie-break: the EMD cost alone is flat along families of sets (e.g. heave filters with the
+        # same H(lambda)); a tiny weight on the mean workspace use picks the one that moves least.
         # the NLP is formulated in MX so that each task simulation stays one compact map
         g, self.lbg, self.ubg = self._constraints(P, params, None)
         self.n_constraints = int(g.numel())
         self.g_function = ca.Function("g", [P], [g])
         self.solver = None
         if self.free:
-            nlp = {"x": P, "f": cost, "g": g}
+            tie = TIE_BREAK * ca.sum1(self._usage) / max(1, self._usage.numel())
+            nlp = {"x": P, "f": cost + tie, "g": g}
             self.solver = ca.nlpsol("tune", "ipopt", nlp, self.settings.ipopt_options())
         self.build_time_s = time.perf_counter() - t0
 
@@ -211,7 +218,7 @@ class TuningProblem:
         Pm, Gm = ca.SX.sym("Phi", Phi.sparsity()), ca.SX.sym("Gam", Gam.sparsity())
         step = ca.Function("step", [xk, uk, Pm, Gm], [Pm @ xk + Gm @ uk])
         margin = 0.0  # applied through the bounds at solve time (see ubg)
-        g_parts, hi, with_margin = [], [], []
+        g_parts, hi, with_margin, usage = [], [], [], []
         s_len, s_rate = SMOOTHING["length_m"], SMOOTHING["rate_rad_s"]
 
         def peak(v, smooth):  # smooth upper bound of max(v) over a row vector
@@ -234,6 +241,9 @@ class TuningProblem:
                     g_parts += [peak(L[i, :], s_len), peak(-L[i, :], s_len)]
                     hi += [j.max_length - margin, -(j.min_length + margin)]
                     with_margin += [True, True]
+                    neutral_l = float(geo.neutral_lengths()[i])
+                    usage += [(g_parts[-2] - neutral_l) / (j.max_length - neutral_l),
+                              (neutral_l - (-g_parts[-1])) / (neutral_l - j.min_length)]
                 if self.config.check_rates and j.max_velocity is not None:
                     Ld = (L[:, 1:] - L[:, :-1]) / h
                     g_parts.append(peak(ca.vertcat(ca.vec(Ld), -ca.vec(Ld)), s_len / h))
@@ -254,10 +264,12 @@ class TuningProblem:
                         g_parts.append(peak(Y[k, :], smooth))
                         hi.append(lim.max - tol)
                         with_margin.append(axis != "theta")
+                        usage.append(g_parts[-1] / lim.max)
                     if lim.min is not None:
                         g_parts.append(peak(-Y[k, :], smooth))
                         hi.append(-(lim.min + tol))
                         with_margin.append(axis != "theta")
+                        usage.append(g_parts[-1] / -lim.min)
                     if self.config.check_rates and lim.max_velocity is not None:
                         v = Y[5 if axis == "theta" else 3 + k, :]
                         g_parts.append(peak(ca.horzcat(v, -v), smooth))
@@ -268,6 +280,7 @@ class TuningProblem:
                 hi.append(self.config.tilt_rate_limit)
                 with_margin.append(False)
         self._with_margin = np.array(with_margin, dtype=bool)
+        self._usage = ca.vertcat(*usage) if usage else ca.SX(0, 1)
         if not g_parts:
             return ca.SX(0, 1), np.zeros(0), np.zeros(0)
         hi = np.array(hi, dtype=float)
@@ -305,7 +318,7 @@ class TuningProblem:
         stats = self.solver.stats()
         x = np.array(sol["x"]).ravel()
         rec = StartRecord(label, stats.get("return_status", "unknown"), int(stats.get("iter_count", -1)),
-                          float(sol["f"]), time.perf_counter() - t0, self.violation(x, margin_m))
+                          self.cost(x), time.perf_counter() - t0, self.violation(x, margin_m))
         return x, rec
 
     def _task_inputs(self, hist: TaskHistory) -> np.ndarray:

@@ -165,7 +165,7 @@ def _print_table(doc, sets, probes) -> None:
     m = doc["mode"]
     print(f"{doc['vehicle']} at {doc['trim_kt']:g} kt, mode {m['index']}: omega_n = {m['omega_n']:.3f} rad/s, "
           f"zeta = {m['zeta']:.3f}; platform {doc['platform']}, tasks {', '.join(doc['tasks'])}, "
-          f"margin {1000 * doc['margin_m']:.0f} mm")
+          f"margin {1000 * doc['margin_m']:.0f} mm (stroke used is of the limits less that margin)")
     rows = []
     for p in PARAMETERS:
         vals = [r["params"].get(p) for r in recs]
@@ -176,9 +176,9 @@ def _print_table(doc, sets, probes) -> None:
         rows.append([f"{c} gain [-]"] + [fmt(r["distortion"][c]["gain"], ".3f") for r in recs])
         rows.append([f"{c} phase [deg]"] + [fmt(r["distortion"][c]["phase_deg"], ".1f") for r in recs])
     rows.append(["EMD cost [-]"] + [fmt(r["cost"], ".4f") for r in recs])
-    rows.append(["peak stroke [%]"] + [f"{100 * r['workspace']['max_stroke_fraction']:.1f}" for r in recs])
-    rows.append(["min margin [mm]"] + [fmt(None if r["workspace"]["min_margin_m"] is None else
-                                           1000 * r["workspace"]["min_margin_m"], ".1f") for r in recs])
+    rows.append(["peak stroke used [%]"] + [f"{100 * r['workspace']['max_stroke_fraction']:.1f}" for r in recs])
+    rows.append(["spare beyond margin [mm]"] + [fmt(None if r["workspace"]["min_margin_m"] is None else
+                                                    1000 * r["workspace"]["min_margin_m"], ".1f") for r in recs])
     rows.append(["feasible"] + ["yes" if r["workspace"]["feasible"] else "NO" for r in recs])
     if probes is not None:
         labels = {"pitch": "OMCT pitch", "surge": "OMCT surge", "heave": "OMCT heave"}
