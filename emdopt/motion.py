@@ -14,7 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .platform import Pose
-from .tasks import TaskHistory, _discretise
+from .lti import zoh
+from .tasks import TaskHistory
 from .washout import Washout
 
 
@@ -72,7 +73,7 @@ def simulate_washout(washout: Washout, history: TaskHistory, rate_limit: bool = 
     limited = False
     if "theta_tc_raw" not in names:
         # no tilt coordination: the washout is linear
-        Ad, Bd = _discretise(ss.A, ss.B, dt)
+        Ad, Bd = zoh(ss.A, ss.B, dt)
         x = np.zeros(n)
         for k in range(N):
             Y[k] = ss.C @ x + ss.D @ u_v[k]
@@ -82,8 +83,8 @@ def simulate_washout(washout: Washout, history: TaskHistory, rate_limit: bool = 
         # steps on which it acts feed the limited tilt angle and rate (held over the step) to the
         # rest of the washout. Both realisations share their states.
         full = washout.state_space()
-        Ad, Bd = _discretise(full.A, full.B, dt)
-        Ad_s, Bd_s = _discretise(ss.A, ss.B, dt)
+        Ad, Bd = zoh(full.A, full.B, dt)
+        Ad_s, Bd_s = zoh(ss.A, ss.B, dt)
         i_raw, i_rate = names.index("theta_tc_raw"), names.index("q_tc_raw")
         max_step = washout.tilt_rate_limit * dt
         x = np.zeros(n)

@@ -32,6 +32,7 @@ from scipy import linalg
 
 from .constants import KNOT
 from .errors import ConfigError
+from .lti import zoh
 from .vehicle import LinearModel
 
 KINDS = {
@@ -116,15 +117,6 @@ class TaskHistory:
                 "max_delta_u_m_s": peak["u"], "max_delta_w_m_s": peak["w"],
                 "max_delta_theta_deg": math.degrees(peak["theta"]),
                 "max_height_change_m": float(np.max(np.abs(self.height)))}
-
-
-def _discretise(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """Exact zero-order-hold discretisation via the block matrix exponential."""
-    n, m = B.shape
-    M = np.zeros((n + m, n + m))
-    M[:n, :n], M[:n, n:] = A, B
-    E = linalg.expm(M * dt)
-    return E[:n, :n], E[:n, n:]
 
 
 def _kinematics(model: LinearModel) -> tuple[np.ndarray, np.ndarray, float]:
@@ -232,7 +224,7 @@ def run_task(task: Task, model: LinearModel, mode=None) -> TaskHistory:
     n_steps = int(round(task.duration_s / dt)) + 1
     t = np.arange(n_steps) * dt
     n, m = model.B.shape
-    Ad, Bd = _discretise(model.A, model.B, dt)
+    Ad, Bd = zoh(model.A, model.B, dt)
     ground, climb, v_trim = _kinematics(model)
     x = np.zeros((n_steps, n))
     u = np.zeros((n_steps, m))

@@ -104,3 +104,33 @@ def eigenvalue_text(lam: complex) -> str:
     if abs(lam.imag) < 1e-12:
         return f"{lam.real:.4f}"
     return f"{lam.real:.4f} {'+' if lam.imag >= 0 else '-'} {abs(lam.imag):.4f}j"
+
+
+def resolve_mode(args, model):
+    """The eigenmode selected by ``args.mode``.
+
+    ``"mpf"``: the mode with the highest mode participation factor over the task ``args.task``
+    (when the command has that option and it is given; else ``accel-decel``), of a conjugate pair
+    the one with positive imaginary part. Anything else: :func:`emdopt.emd.select_mode`
+    (``"fastest"`` or an index).
+    """
+    from ..emd import eigenmodes, select_mode
+
+    modes = eigenmodes(model)
+    spec = getattr(args, "mode", "fastest")
+    if not (isinstance(spec, str) and spec.strip().lower() == "mpf"):
+        return select_mode(modes, spec)
+    from ..errors import ConfigError
+
+    try:
+        from ..config import get_task
+        from ..tasks import run_task
+    except ImportError as exc:
+        if exc.name not in ("emdopt.tasks", "emdopt.config"):
+            raise
+        raise ConfigError("mode 'mpf' needs the task simulator (emdopt.tasks), which this build does not have; "
+                          "use --mode fastest or an index") from None
+    from ..participation import mode_participation
+
+    task = get_task(getattr(args, "task", None) or "accel-decel")
+    return mode_participation(model, run_task(task, model), modes).dominant()

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from ._common import add_vehicle_arguments, eigenvalue_text, fmt, load_model, mode_dict, print_json, whole, table
+from ._common import (add_vehicle_arguments, eigenvalue_text, fmt, load_model, mode_dict, print_json,
+                      resolve_mode, table, whole)
 
 DEFAULT_SETS = ("emd-ch47", "emd-ah64", "desdemona")
 
@@ -15,6 +16,8 @@ def register(sub) -> None:
     add_vehicle_arguments(p)
     p.add_argument("--washout", action="append", metavar="NAME_OR_PATH",
                    help=f"washout set name or YAML file, repeatable (default: {', '.join(DEFAULT_SETS)})")
+    p.add_argument("--task", metavar="NAME_OR_PATH",
+                   help="task whose mode participation picks the mode with --mode mpf (default: accel-decel)")
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.set_defaults(func=run)
 
@@ -30,10 +33,9 @@ def evaluation(vehicle, model, mode, washout) -> dict:
 
 def run(args) -> int:
     from ..config import get_washout
-    from ..emd import eigenmodes, select_mode
 
     vehicle, model = load_model(args)
-    mode = select_mode(eigenmodes(model), args.mode)
+    mode = resolve_mode(args, model)
     washouts = [get_washout(w) for w in (args.washout or DEFAULT_SETS)]
     results = [evaluation(vehicle, model, mode, w) for w in washouts]
     if args.json:

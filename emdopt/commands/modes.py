@@ -1,17 +1,77 @@
-"""``emdopt modes``: eigenvalues, natural frequencies, damping and dominant states of a vehicle."""
+"""``emdopt modes``: eigenvalues, natural frequencies, damping and dominant states of a vehicle;
+with ``--mpf`` also the mode participation over a task and the observability from q, fx, fz."""
 
 from __future__ import annotations
 
 from ._common import add_vehicle_arguments, eigenvalue_text, fmt, load_model, mode_dict, print_json, whole, table
 
+DEFAULT_TASK = "accel-decel"
+
 
 def register(sub) -> None:
-    p = sub.add_parser("modes", help="eigenmodes of the vehicle (mode table)",
+    p = sub.add_parser("modes", help="eigenmodes of the vehicle (mode table), mode participation over a task",
                        description="Eigenvalues of the vehicle (with its SCAS where it has one) with natural "
-                                   "frequency, damping, time constant and dominant states.")
+                                   "frequency, damping, time constant and dominant states. With --mpf (or "
+                                   "--task): the mode participation factors MPF_i = integral |r_i(t)| dt of the "
+                                   "modal coordinates r = W^-1 x over a simulated task, and whether the states "
+                                   "(hence the MPFs) could be rebuilt from the recorded q, fx, fz "
+                                   "(observability matrix and PBH test).")
     add_vehicle_arguments(p, mode=False)
+    p.add_argument("--task", metavar="NAME_OR_PATH", help=f"task to fly for --mpf (default: {DEFAULT_TASK})")
+    p.add_argument("--mpf", action="store_true", help="mode participation factors over the task, and observability")
+    p.add_argument("--plot", metavar="FILE.png",
+                   help="write the modal amplitudes |r_i(t)| over the task (implies --mpf)")
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.set_defaults(func=run)
+
+
+def _participation(model, task_name: str):
+    from ..config import get_task
+    from ..participation import mode_participation
+    from ..tasks import run_task
+
+    task = get_task(task_name)
+    history = run_task(task, model)
+    return task, history, mode_participation(model, history)
+
+
+def _observability_doc(model) -> dict:
+    from ..participation import PUBLISHED_CONVENTION, observability
+
+    obs = observability(model)
+    doc = obs.to_dict()
+    pub = observability(model, tol=obs.tolerance, **PUBLISHED_CONVENTION)
+    doc["published_convention"] = {
+        "outputs": list(pub.outputs), "tolerance_kind": "absolute", "tolerance": pub.tolerance,
+        "rank": pub.rank, "span_decades": pub.span_decades, "singular_values": pub.singular_values.tolist(),
+        "note": "outputs as printed in the thesis (surge and heave taken as du/dt, dw/dt, gravity and kinematic "
+                "terms included) with an absolute tolerance (MATLAB rank(O, tol))",
+    }
+    return doc, obs, pub
+
+
+def _observability_text(obs, pub) -> list[str]:
+    s = obs.singular_values
+    kind = "x the largest singular value" if obs.relative else "(absolute)"
+    lines = [f"Observability of the {obs.n_states} states from {', '.join(obs.outputs)} (SI units):",
+             f"  singular values of [C; CA; ...; CA^{obs.n_states - 1}]: {s[0]:.3g} ... {s[-1]:.3g} "
+             f"({obs.span_decades:.1f} decades)",
+             f"  numerical rank {obs.rank} of {obs.n_states} at tolerance {obs.tolerance:g} {kind}"]
+    weak = [m for m in obs.modes if m.index in obs.unobservable]
+    if weak:
+        names = "; ".join(f"mode {m.index} (lambda = {eigenvalue_text(m.eigenvalue)}, PBH margin "
+                          f"{obs.pbh_margin[m.index]:.2g})" for m in weak)
+        lines.append(f"  modes that cannot be reconstructed (PBH margin < {obs.tolerance:g}): {names}")
+    else:
+        k = int(obs.pbh_margin.argmin())
+        lines.append(f"  every mode passes the PBH test at {obs.tolerance:g}; least observable: mode {k} "
+                     f"(margin {obs.pbh_margin[k]:.2g})")
+    lines.append(f"  published convention (outputs {', '.join(pub.outputs)}, absolute tolerance {pub.tolerance:g}): "
+                 f"rank {pub.rank} of {pub.n_states}, {pub.span_decades:.1f} decades")
+    if obs.rank < obs.n_states:
+        lines.append("  the states cannot be rebuilt reliably from the recorded signals: the MPFs above use the "
+                     "simulated full state")
+    return lines
 
 
 def run(args) -> int:
@@ -19,11 +79,29 @@ def run(args) -> int:
 
     vehicle, model = load_model(args)
     modes = eigenmodes(model)
+    want_mpf = bool(args.mpf or args.task or args.plot)
+    part = task = history = None
+    if want_mpf:
+        task, history, part = _participation(model, args.task or DEFAULT_TASK)
+        obs_doc, obs, pub = _observability_doc(model)
+    plot_path = None
+    if args.plot:
+        from .._io import save_figure
+        from ..participation_plot import plot_participation
+
+        plot_path = save_figure(plot_participation(part), args.plot)
     if args.json:
         doc = {"vehicle": vehicle.name, "trim_kt": whole(model.trim_kt), "scas": model.scas,
                "modes": [mode_dict(m) for m in modes]}
         if model.note:
             doc["note"] = model.note
+        if part is not None:
+            doc["participation"] = part.to_dict()
+            if getattr(history, "note", ""):
+                doc["participation"]["note"] = history.note
+            doc["observability"] = obs_doc
+        if plot_path is not None:
+            doc["plot"] = str(plot_path)
         print_json(doc)
         return 0
     scas = "with SCAS" if model.scas else "bare airframe"
@@ -35,4 +113,20 @@ def run(args) -> int:
     unstable = [m for m in modes if m.eigenvalue.real > 0]
     if unstable:
         print(f"unstable: mode {', '.join(str(m.index) for m in unstable)} (positive real part)")
+    if part is not None:
+        print()
+        print(f"Mode participation over task {task.name} ({history.t[-1] - history.t[0]:g} s, from the simulated "
+              "states): MPF_i = integral |r_i(t)| dt, r = W^-1 x")
+        rank = {i: k + 1 for k, i in enumerate(part.ranking)}
+        rows = [[m.index, eigenvalue_text(m.eigenvalue), fmt(float(part.mpf[i]), ".4g"),
+                 fmt(100 * float(part.share[i]), ".1f"), rank[i]] for i, m in enumerate(part.modes)]
+        print(table(["#", "eigenvalue [rad/s]", "MPF [unit x s]", "share [%]", "rank"], rows))
+        print(f"highest MPF: mode {part.dominant().index} (unit: the mode's largest airframe state, "
+              "m/s or rad or rad/s)")
+        if getattr(history, "note", ""):
+            print(f"note: {history.note}")
+        print()
+        print("\n".join(_observability_text(obs, pub)))
+    if plot_path is not None:
+        print(f"\nFigure written to {plot_path}")
     return 0

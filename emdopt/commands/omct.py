@@ -1,0 +1,149 @@
+"""``emdopt omct``: objective motion cueing test (OMCT) of washout sets, linear or simulated."""
+
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+
+from ._common import fmt, print_json, table
+
+LONG_HELP = """\
+Gain and phase of the washout at the 12 OMCT frequencies w_k = 10^(k/5 - 1) rad/s for the
+longitudinal tests: 1 pitch -> pitch [rad/rad], 2 pitch -> surge false cue [(m/s^2)/rad],
+6 surge -> surge [-], 7 surge -> pitch tilt [rad/(m/s^2)], 10 heave -> heave [-]. Phases in deg,
+unwrapped over frequency. --time-domain simulates each sine test (ICAO amplitudes) with the
+tilt-rate limit active instead of evaluating H(j w). --boundaries draws your fidelity boundaries
+(format: configs/omct/README.md) on the --plot figure."""
+
+
+def register(sub) -> None:
+    import argparse
+
+    from .evaluate import DEFAULT_SETS
+
+    p = sub.add_parser("omct", help="objective motion cueing test (OMCT) of washout sets",
+                       description=LONG_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--washout", action="append", metavar="NAME_OR_PATH",
+                   help=f"washout set name or YAML file, repeatable (default: {', '.join(DEFAULT_SETS)})")
+    p.add_argument("--time-domain", action="store_true",
+                   help="simulate each sine test with the tilt-rate limit instead of the linear H(j w)")
+    p.add_argument("--plot", metavar="FILE.png", help="write the Bode plot of the sets side by side")
+    p.add_argument("--boundaries", metavar="FILE.yaml", help="fidelity boundaries to draw on the plot")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+    p.set_defaults(func=run)
+
+
+# ----------------------------------------------------------------------------------------------
+# boundaries file
+
+
+def load_boundaries(path: str | os.PathLike):
+    """Read and validate an OMCT boundaries file (format in configs/omct/README.md)."""
+    from ..config import Checker, load_yaml
+    from ..omct import TEST_NAMES, BoundaryCurve, OmctBoundaries
+
+    ck = Checker(path)
+    doc = ck.mapping(load_yaml(path), "")
+    ck.keys(doc, "", ["tests"], ["name", "source", "description"])
+    tests = ck.mapping(doc["tests"], "tests", ck.line_of(doc, "tests"))
+    ck.keys(tests, "tests", [], TEST_NAMES)
+    curves: dict = {}
+    for test, spec in tests.items():
+        pre = f"tests.{test}"
+        spec = ck.mapping(spec, pre, ck.line_of(tests, test))
+        ck.keys(spec, pre, [], ["gain", "phase_deg"])
+        for qty, sides in spec.items():
+            qpre = f"{pre}.{qty}"
+            sides = ck.mapping(sides, qpre, ck.line_of(spec, qty))
+            ck.keys(sides, qpre, [], ["lower", "upper"])
+            for side, points in sides.items():
+                curves.setdefault(test, {}).setdefault(qty, {})[side] = _curve(
+                    ck, points, f"{qpre}.{side}", ck.line_of(sides, side), qty == "gain", BoundaryCurve)
+    return OmctBoundaries(curves, name=ck.text(doc, "name", default=""), source=ck.text(doc, "source", default=""),
+                          path=str(path))
+
+
+def _curve(ck, points, key: str, line, positive: bool, cls):
+    points = ck.sequence(points, key, line)
+    if len(points) < 2:
+        ck.fail(key, f"expected at least 2 corner points [frequency_rad_s, value], found {len(points)}", line)
+    freqs, values = [], []
+    for i, pt in enumerate(points):
+        where = ck.line_of(points, i) or line
+        name = f"{key}[{i + 1}]"
+        if (not isinstance(pt, list) or len(pt) != 2
+                or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in pt)):
+            ck.fail(name, f"expected a pair [frequency_rad_s, value] of numbers, found {pt!r}", where)
+        f, v = float(pt[0]), float(pt[1])
+        if not (math.isfinite(f) and math.isfinite(v)):
+            ck.fail(name, f"expected finite numbers, found {pt!r}", where)
+        if f <= 0:
+            ck.fail(name, f"frequency must be > 0 rad/s, found {f:g}", where)
+        if freqs and f <= freqs[-1]:
+            ck.fail(name, f"frequencies must increase, found {f:g} after {freqs[-1]:g} rad/s", where)
+        if positive and v <= 0:
+            ck.fail(name, f"gain must be > 0 (drawn on a log axis), found {v:g}", where)
+        freqs.append(f)
+        values.append(v)
+    return cls(np.array(freqs), np.array(values))
+
+
+# ----------------------------------------------------------------------------------------------
+
+
+def _text(resp) -> str:
+    from ..omct import TESTS, UNITS
+
+    how = "linear H(j w)" if resp.method == "linear" else "time domain with the tilt-rate limit"
+    head = ["w [rad/s]"]
+    for t in TESTS:
+        head += [t.name, "[deg]"]
+    rows, any_limited = [], False
+    for k, w in enumerate(resp.frequencies):
+        row = [fmt(float(w), ".4g")]
+        for t in TESTS:
+            g, ph = float(resp.gain[t.name][k]), float(resp.phase_deg[t.name][k])
+            limited = resp.rate_limited.get(t.name)
+            mark = "*" if limited is not None and limited[k] else ""
+            any_limited = any_limited or bool(mark)
+            row += [fmt(g, ".4g") + mark, "-" if not math.isfinite(ph) else fmt(ph, ".1f")]
+        rows.append(row)
+    units = ", ".join(f"{t.name} {UNITS[t.name]}" for t in TESTS)
+    out = [f"OMCT of washout {resp.washout} ({how})", f"gain units: {units}; phase [deg]", table(head, rows)]
+    if any_limited:
+        out.append("* tilt-rate limit active in the analysed periods (gain and phase of the fundamental)")
+    return "\n".join(out)
+
+
+def run(args) -> int:
+    from ..config import get_washout
+    from ..omct import omct_response, omct_time_domain
+    from .evaluate import DEFAULT_SETS
+
+    washouts = [get_washout(w) for w in (args.washout or DEFAULT_SETS)]
+    boundaries = load_boundaries(args.boundaries) if args.boundaries else None
+    compute = omct_time_domain if args.time_domain else omct_response
+    responses = [compute(w) for w in washouts]
+    plot_path = None
+    if args.plot:
+        from .._io import save_figure
+        from ..omct_plot import plot_omct
+
+        plot_path = save_figure(plot_omct(responses, boundaries), args.plot)
+    if args.json:
+        docs = [r.to_dict() for r in responses]
+        for d in docs:
+            if plot_path is not None:
+                d["plot"] = str(plot_path)
+            if boundaries is not None:
+                d["boundaries"] = boundaries.path
+        print_json(docs[0] if len(docs) == 1 else docs)
+        return 0
+    print("\n\n".join(_text(r) for r in responses))
+    if args.boundaries and not args.plot:
+        print("\nnote: --boundaries are drawn on the --plot figure; no --plot given")
+    if plot_path is not None:
+        print(f"\nFigure written to {plot_path}")
+    return 0

@@ -1,0 +1,127 @@
+"""``emdopt plot``: explanatory figures (transient amplification, eigenvector phasors)."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from ._common import (add_vehicle_arguments, eigenvalue_text, fmt, load_model, mode_dict, print_json, resolve_mode,
+                      table, whole)
+
+LAPLACE_HELP = """\
+|H(sigma + j w)| of one channel's diagonal washout transfer function (q: q_s/q_v, fx: fx_s/fx_v,
+fz: fz_s/fz_v) as a surface over the s-plane, with the Bode line (sigma = 0), the mode's eigenvalue
+and its gain marked, and the same over (w_n, zeta) axes. The table compares, per channel, the
+diagonal gain at the eigenvalue with the Bode (OMCT-style) gain at w = w_n = |lambda|, and gives
+the Eigenmode Distortion gain of the channel, which for q and fx also contains the other inputs
+of the mode (tilt coordination and the pitch channel's gravity tilt)."""
+
+EIGEN_HELP = """\
+Phasor diagram of the mode's q, fx and fz in the vehicle (y_v) and in the simulator
+(y_s = H(lambda) y_v), one column per washout set. Top row: divided by the vehicle's pitch-rate
+component (vehicle q = positive real unit arrow; fx, fz in (m/s^2)/(rad/s)); bottom row: each
+channel divided by its own vehicle magnitude, so the simulator arrow shows its distortion."""
+
+
+def register(sub) -> None:
+    p = sub.add_parser("plot", help="figures: transient amplification (laplace), eigenvector phasors",
+                       description="Explanatory figures of the Eigenmode Distortion.")
+    kinds = p.add_subparsers(dest="figure", metavar="FIGURE", parser_class=type(p))
+    lp = kinds.add_parser("laplace", help="gain surface |H(s)| of a channel with the mode marked",
+                          description=LAPLACE_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_vehicle_arguments(lp)
+    lp.add_argument("--washout", required=True, metavar="NAME_OR_PATH", help="washout set name or YAML file")
+    lp.add_argument("--channel", default="fz", metavar="q|fx|fz", help="channel of the surface (default: fz)")
+    lp.add_argument("--out", metavar="FILE.png",
+                    help="figure file (default: laplace-WASHOUT-CHANNEL.png; none with --json unless given)")
+    lp.add_argument("--json", action="store_true", help="machine-readable output")
+    lp.set_defaults(func=run_laplace)
+
+    ep = kinds.add_parser("eigenvectors", help="phasor diagram of the mode before and after cueing",
+                          description=EIGEN_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_vehicle_arguments(ep)
+    ep.add_argument("--washout", action="append", required=True, metavar="NAME_OR_PATH",
+                    help="washout set name or YAML file, repeatable (one column each)")
+    ep.add_argument("--out", metavar="FILE.png", default="eigenvectors.png",
+                    help="figure file (default: eigenvectors.png)")
+    ep.add_argument("--json", action="store_true", help="machine-readable output")
+    ep.set_defaults(func=run_eigenvectors)
+    p.set_defaults(func=_no_figure)
+
+
+def _no_figure(args) -> int:
+    from ..errors import ConfigError
+
+    raise ConfigError("plot: name a figure: laplace or eigenvectors (see emdopt plot --help)")
+
+
+def run_laplace(args) -> int:
+    from .._io import save_figure
+    from ..config import get_washout
+    from ..laplace import CHANNELS, check_channel, transient_amplification, transient_view
+    from ..laplace_plot import plot_laplace
+
+    channel = check_channel(args.channel)
+    washout = get_washout(args.washout)
+    vehicle, model = load_model(args)
+    mode = resolve_mode(args, model)
+    rows = [transient_amplification(washout, mode, c) for c in CHANNELS]
+    out = args.out
+    if out is None and not args.json:
+        out = f"laplace-{washout.name}-{channel}.png"
+    path = save_figure(plot_laplace(transient_view(washout, mode, channel)), out) if out else None
+    if args.json:
+        doc = {"vehicle": vehicle.name, "trim_kt": whole(model.trim_kt), "scas": model.scas,
+               "washout": washout.name, "mode": mode_dict(mode), "channel": channel,
+               "note": "emd_gain_diagonal = |H_cc(lambda)| of the diagonal transfer function; bode_gain = "
+                       "|H_cc(j w_n)|, w_n = |lambda|; emd_gain = Eigenmode Distortion of the channel with "
+                       "all of the mode's inputs",
+               "table": [r.to_dict() for r in rows]}
+        if path is not None:
+            doc["plot"] = str(path)
+        print_json(doc)
+        return 0
+    print(f"{vehicle.name} at {model.trim_kt:g} kt; mode {mode.index}: lambda = {eigenvalue_text(mode.eigenvalue)} "
+          f"rad/s, omega_n = {mode.omega_n:.3f} rad/s, zeta = {mode.zeta:.3f}; washout {washout.name}")
+    print(table(["channel", "transfer", "|H(lambda)| [-]", "|H(j w_n)| [-]", "ratio [-]", "EMD gain [-]"],
+                [[r.channel, r.transfer, fmt(r.emd_gain_diagonal, ".4g"), fmt(r.bode_gain, ".4g"),
+                  "-" if math.isnan(r.amplification) else fmt(r.amplification, ".3g"), fmt(r.emd_gain, ".4g")]
+                 for r in rows]))
+    print("|H(lambda)|: diagonal transfer function at the eigenvalue; |H(j w_n)|: Bode gain at w = |lambda|; "
+          "EMD gain: all inputs of the mode")
+    print(f"Figure written to {path}")
+    return 0
+
+
+def run_eigenvectors(args) -> int:
+    from .._io import save_figure
+    from ..config import get_washout
+    from ..emd import distortion
+    from ..phasor_plot import plot_eigenvectors
+
+    washouts = [get_washout(w) for w in args.washout]
+    vehicle, model = load_model(args)
+    mode = resolve_mode(args, model)
+    names = []
+    for w in washouts:
+        name, k = w.name, 2
+        while name in names:
+            name, k = f"{w.name} ({k})", k + 1
+        names.append(name)
+    dists = {n: distortion(w, mode) for n, w in zip(names, washouts)}
+    path = save_figure(plot_eigenvectors(mode, dists), args.out)
+    yv = mode.perceived
+    if args.json:
+        print_json({"vehicle": vehicle.name, "mode": mode_dict(mode),
+                    "vehicle_signals": {c: [complex(v).real, complex(v).imag] for c, v in zip(("q", "fx", "fz"), yv)},
+                    "distortion": {n: d.as_dict() for n, d in dists.items()}, "plot": str(path)})
+        return 0
+    print(f"{vehicle.name} at {model.trim_kt:g} kt; mode {mode.index}: "
+          f"lambda = {eigenvalue_text(mode.eigenvalue)} rad/s")
+    rows = []
+    for c in ("q", "fx", "fz"):
+        rows.append([f"{c} gain [-]"] + [fmt(d.gain(c), ".3f") for d in dists.values()])
+        rows.append([f"{c} phase [deg]"] + [fmt(d.phase_deg(c), ".1f") for d in dists.values()])
+    print(table(["channel"] + names, rows))
+    print(f"Figure written to {path}")
+    return 0

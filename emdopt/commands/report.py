@@ -1,0 +1,95 @@
+"""``emdopt report``: one self-contained HTML report of the analysis of washout sets."""
+
+from __future__ import annotations
+
+import shlex
+import sys
+
+from ._common import add_vehicle_arguments, resolve_mode
+
+
+def register(sub) -> None:
+    from .evaluate import DEFAULT_SETS
+
+    p = sub.add_parser("report", help="self-contained HTML report (tables, figures, inputs)",
+                       description="Write DIR/report.html: vehicle modes, Eigenmode Distortion, OMCT table and Bode "
+                                   "plot, transient amplification and eigenvector figures, workspace use on a "
+                                   "platform (with --platform), and the inputs that produced it. Figures are "
+                                   "embedded; the file needs nothing else to display.")
+    add_vehicle_arguments(p)
+    p.add_argument("--washout", action="append", metavar="NAME_OR_PATH",
+                   help=f"washout set name or YAML file, repeatable (default: {', '.join(DEFAULT_SETS)})")
+    p.add_argument("--out", required=True, metavar="DIR", help="folder of report.html (created if needed)")
+    p.add_argument("--platform", metavar="NAME_OR_PATH", help="motion platform for the workspace section")
+    p.add_argument("--task", metavar="NAME_OR_PATH",
+                   help="task for the workspace section and for --mode mpf (default: accel-decel)")
+    p.add_argument("--channel", default="fz", metavar="q|fx|fz",
+                   help="channel of the transient-amplification surfaces (default: fz)")
+    p.set_defaults(func=run)
+
+
+def _workspace_function():
+    """``workspace_record`` of the workspace command, or None with the reason."""
+    import importlib
+
+    try:
+        module = importlib.import_module("emdopt.commands.workspace")
+    except ModuleNotFoundError as exc:
+        if exc.name != "emdopt.commands.workspace":
+            raise
+        return None, "the workspace analysis is not part of this build"
+    fn = getattr(module, "workspace_record", None)
+    if fn is None:
+        return None, "the workspace analysis of this build has no workspace_record"
+    return fn, ""
+
+
+def run(args) -> int:
+    from ..config import get_washout, resolve
+    from ..laplace import check_channel
+    from ..report import ReportInputs, build_report, write_report
+    from .evaluate import DEFAULT_SETS
+    from ._common import load_model
+
+    channel = check_channel(args.channel)
+    washouts = [get_washout(w) for w in (args.washout or DEFAULT_SETS)]
+    vehicle, model = load_model(args)
+    mode = resolve_mode(args, model)
+    paths = {"vehicle": str(vehicle.path or args.vehicle)}
+    for w in washouts:
+        paths[f"washout {w.name}"] = str(w.path or w.name)
+    workspace, note = _workspace_function()
+    platform = task = None
+    if args.platform:
+        if workspace is not None:
+            from ..config import get_platform, get_task
+
+            platform = get_platform(args.platform)
+            task = get_task(args.task or "accel-decel")
+            paths["platform"] = str(resolve("platforms", args.platform))
+            paths["task"] = str(resolve("tasks", args.task or "accel-decel"))
+    elif workspace is not None:
+        note = "no platform given (use --platform P, and --task T; default task accel-decel)"
+    text = build_report(vehicle, model, mode, washouts, platform=platform, task=task, workspace=workspace,
+                        workspace_note=note, inputs=ReportInputs(_command_line(args), paths), channel=channel)
+    path = write_report(args.out, text)
+    print(f"Report written to {path}")
+    return 0
+
+
+def _command_line(args) -> str:
+    """The command as typed when run as a program, else the equivalent one rebuilt from the options."""
+    argv = sys.argv
+    if argv and ("emdopt" in argv[0].rsplit("/", 1)[-1] or argv[0].endswith("__main__.py")) and "report" in argv[1:]:
+        return "emdopt " + " ".join(shlex.quote(a) for a in argv[1:])
+    parts = ["emdopt", "report", "--vehicle", args.vehicle, "--trim", f"{args.trim:g}"]
+    if args.no_scas:
+        parts.append("--no-scas")
+    parts += ["--mode", str(args.mode)]
+    for w in args.washout or []:
+        parts += ["--washout", w]
+    for opt in ("platform", "task"):
+        if getattr(args, opt):
+            parts += [f"--{opt}", getattr(args, opt)]
+    parts += ["--channel", args.channel, "--out", args.out]
+    return " ".join(shlex.quote(str(p)) for p in parts)

@@ -1,0 +1,418 @@
+"""Objective Motion Cueing Test (OMCT) of the linear washout, in frequency and in time.
+
+The OMCT judges the washout alone, not the vehicle: sine inputs at twelve fixed frequencies, the
+response's gain and phase per input-output pair. Five longitudinal tests are computed:
+
+============== ===================== ================= =========================================
+test           input                 output            gain unit
+============== ===================== ================= =========================================
+pitch          pitch attitude th_v   pitch attitude    rad/rad (= deg/deg, = q_s/q_v)
+pitch_to_surge pitch attitude th_v   surge sp. force   (m/s^2)/rad (false surge cue per radian)
+surge          surge sp. force fx_v  surge sp. force   (m/s^2)/(m/s^2)
+surge_to_pitch surge sp. force fx_v  pitch attitude    rad/(m/s^2) (tilt per unit specific force)
+heave          heave sp. force fz_v  heave sp. force   (m/s^2)/(m/s^2)
+============== ===================== ================= =========================================
+
+The linear response is ``H(j w)`` of :func:`emdopt.washout.transfer_matrix`; the attitude input
+``theta_v = q_v / s`` multiplies the ``q_v`` column by ``j w``. The time-domain response
+(:func:`omct_time_domain`) simulates each sine test with the tilt-rate limit applied as the
+nonlinearity it is, from rest until steady state, and fits a sine to the last whole periods.
+
+References
+----------
+EMD-REFERENCE sec. 5 (ICAO 9625 Rev. 3 OMCT: frequencies, test amplitudes, test numbers 1, 2, 6,
+7, 10); sec. 3 (washout structure and tilt-rate limit).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from .lti import zoh
+from .washout import INPUTS, Washout, state_space, transfer_matrix
+
+OMCT_FREQUENCIES = 10.0 ** (np.arange(12) / 5.0 - 1.0)
+"""The twelve OMCT frequencies ``w_k = 10^(k/5 - 1)`` [rad/s], k = 0..11 (0.1 to 15.85 rad/s)."""
+
+ROTATIONAL_AMPLITUDES_DEG = np.array(
+    [6.000, 6.000, 3.981, 2.512, 1.585, 1.000, 0.6310, 0.3981, 0.2512, 0.1585, 0.1000, 0.03981])
+"""Attitude amplitudes of the rotational tests at :data:`OMCT_FREQUENCIES` [deg] (ICAO 9625)."""
+
+TRANSLATIONAL_AMPLITUDE = 1.0
+"""Specific-force amplitude of the translational tests [m/s^2] (ICAO 9625, every frequency)."""
+
+
+@dataclass(frozen=True)
+class OmctTest:
+    """One OMCT input-output pair.
+
+    Attributes
+    ----------
+    name : str
+        Key in results and JSON.
+    number : int
+        Test number in the ICAO 9625 test matrix.
+    input, output : str
+        Washout input (:data:`emdopt.washout.INPUTS`; ``q_v`` stands for the attitude input
+        ``theta_v``) and output (:data:`emdopt.washout.OUTPUTS`).
+    rotational_input : bool
+        The input is the pitch attitude: the ``q_v`` column is multiplied by ``s``.
+    unit : str
+        Unit of the gain.
+    label : str
+        Human-readable name.
+    """
+
+    name: str
+    number: int
+    input: str
+    output: str
+    rotational_input: bool
+    unit: str
+    label: str
+
+
+TESTS = (
+    OmctTest("pitch", 1, "q_v", "theta_s", True, "rad/rad", "pitch -> pitch"),
+    OmctTest("pitch_to_surge", 2, "q_v", "fx_s", True, "(m/s^2)/rad", "pitch -> surge (false cue)"),
+    OmctTest("surge", 6, "fx_v", "fx_s", False, "(m/s^2)/(m/s^2)", "surge -> surge"),
+    OmctTest("surge_to_pitch", 7, "fx_v", "theta_s", False, "rad/(m/s^2)", "surge -> pitch (tilt)"),
+    OmctTest("heave", 10, "fz_v", "fz_s", False, "(m/s^2)/(m/s^2)", "heave -> heave"),
+)
+"""The longitudinal OMCT tests, in ICAO order."""
+
+TEST_NAMES = tuple(t.name for t in TESTS)
+
+UNITS = {"frequency": "rad/s", "phase": "deg", **{t.name: t.unit for t in TESTS}}
+"""Units of the quantities in an :class:`OmctResponse` (gains per test)."""
+
+
+def rotational_amplitude_deg(omega: float | np.ndarray) -> np.ndarray:
+    """Attitude amplitude of a rotational OMCT test at ``omega`` [rad/s], in [deg].
+
+    ``min(6 deg, (1 deg/s) / w, (10 deg/s^2) / w^2)``: the rule behind the ICAO table (attitude
+    6 deg at low frequency, rate 1 deg/s in the middle, acceleration 10 deg/s^2 at the top). It
+    reproduces :data:`ROTATIONAL_AMPLITUDES_DEG` to its printed digits and extends it to other
+    frequencies.
+    """
+    w = np.asarray(omega, dtype=float)
+    return np.minimum(np.minimum(6.0, 1.0 / w), 10.0 / w**2)
+
+
+@dataclass(frozen=True)
+class OmctResponse:
+    """Gain and phase of the OMCT tests of one washout set.
+
+    Attributes
+    ----------
+    washout : str
+        Name of the washout set.
+    frequencies : ndarray
+        Test frequencies [rad/s].
+    gain : mapping test name -> ndarray
+        Gain per frequency, in the unit of :data:`UNITS` (0 where the washout gives no response).
+    phase_deg : mapping test name -> ndarray
+        Phase [deg], unwrapped over frequency; NaN where the gain is 0.
+    method : str
+        ``"linear"`` (``H(j w)``) or ``"time-domain"`` (simulated with the tilt-rate limit).
+    rate_limited : mapping test name -> ndarray of bool, optional
+        Time domain only: whether the tilt-rate limit was active in the analysed periods.
+    amplitudes : mapping test name -> ndarray, optional
+        Time domain only: input amplitude per frequency (rotational [rad], translational [m/s^2]).
+    """
+
+    washout: str
+    frequencies: np.ndarray
+    gain: Mapping[str, np.ndarray]
+    phase_deg: Mapping[str, np.ndarray]
+    method: str = "linear"
+    rate_limited: Mapping[str, np.ndarray] = field(default_factory=dict)
+    amplitudes: Mapping[str, np.ndarray] = field(default_factory=dict)
+
+    def complex_response(self, test: str) -> np.ndarray:
+        """``gain * exp(j phase)`` of one test."""
+        ph = np.nan_to_num(np.radians(self.phase_deg[test]))
+        return self.gain[test] * np.exp(1j * ph)
+
+    def to_dict(self) -> dict:
+        """JSON-ready record (NaN phases become null through the CLI's JSON writer)."""
+        tests = {}
+        for t in TEST_NAMES:
+            rec = {"gain": self.gain[t].tolist(), "phase_deg": self.phase_deg[t].tolist()}
+            if t in self.rate_limited:
+                rec["tilt_rate_limited"] = [bool(v) for v in self.rate_limited[t]]
+            if t in self.amplitudes:
+                rec["amplitude"] = self.amplitudes[t].tolist()
+            tests[t] = rec
+        units = dict(UNITS)
+        if self.amplitudes:
+            units["amplitude"] = "rad (pitch tests), m/s^2 (surge and heave tests)"
+        return {"washout": self.washout, "method": self.method, "frequencies_rad_s": self.frequencies.tolist(),
+                "tests": tests, "units": units}
+
+
+def _frequencies(frequencies: Sequence[float] | None) -> np.ndarray:
+    w = OMCT_FREQUENCIES.copy() if frequencies is None else np.asarray(frequencies, dtype=float).ravel()
+    if w.size == 0 or not np.all(np.isfinite(w)) or np.any(w <= 0):
+        raise ValueError("OMCT frequencies must be finite and > 0 rad/s")
+    return w
+
+
+def _gain_phase(H: np.ndarray, reference: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Gain and unwrapped phase [deg] of complex responses over frequency.
+
+    With ``reference`` (phases [deg]) each phase is moved by whole turns to the branch nearest the
+    reference; otherwise the unwrapped curve starts in (-180, 180].
+    """
+    gain = np.abs(H)
+    scale = max(float(np.max(gain, initial=0.0)), 1e-300)
+    present = gain > 1e-12 * scale if scale > 1e-300 else np.zeros(gain.shape, bool)
+    gain = np.where(present, gain, 0.0)
+    phase = np.full(H.shape, np.nan)
+    if np.any(present):
+        ph = np.unwrap(np.angle(H[present]))
+        phase[present] = np.degrees(ph)
+        if reference is not None:
+            ok = present & np.isfinite(reference)
+            phase[ok] -= 360.0 * np.round((phase[ok] - reference[ok]) / 360.0)
+    return gain, phase
+
+
+def omct_response(washout: Washout, frequencies: Sequence[float] | None = None) -> OmctResponse:
+    """Linear OMCT of a washout set: gain and phase of ``H(j w)`` for the five tests.
+
+    Parameters
+    ----------
+    washout : Washout
+    frequencies : sequence of float, optional
+        Test frequencies [rad/s]; default :data:`OMCT_FREQUENCIES`.
+
+    Returns
+    -------
+    OmctResponse
+        Gains in the units of :data:`UNITS`; phases [deg] unwrapped over frequency.
+
+    References
+    ----------
+    EMD-REFERENCE sec. 5.
+    """
+    w = _frequencies(frequencies)
+    outputs = tuple(dict.fromkeys(t.output for t in TESTS))
+    H = transfer_matrix(washout.structure, washout.params, 1j * w, outputs=outputs)
+    gain, phase = {}, {}
+    for t in TESTS:
+        h = H[:, outputs.index(t.output), INPUTS.index(t.input)]
+        if t.rotational_input:
+            h = h * (1j * w)
+        gain[t.name], phase[t.name] = _gain_phase(h)
+    return OmctResponse(washout.name, w, gain, phase, "linear")
+
+
+def sine_fit(t: np.ndarray, y: np.ndarray, omega: float) -> tuple[complex, float]:
+    """Least-squares fit ``y = a sin(w t) + b cos(w t) + c``.
+
+    Returns
+    -------
+    amplitude : complex
+        ``a + j b``: modulus and argument are the amplitude and phase of ``y`` relative to
+        ``sin(w t)``.
+    offset : float
+        ``c``.
+    """
+    M = np.column_stack([np.sin(omega * t), np.cos(omega * t), np.ones_like(t)])
+    coef, *_ = np.linalg.lstsq(M, y, rcond=None)
+    return complex(coef[0], coef[1]), float(coef[2])
+
+
+def omct_time_domain(washout: Washout, frequencies: Sequence[float] | None = None, *,
+                     translational_amplitude: float = TRANSLATIONAL_AMPLITUDE,
+                     rotational_amplitudes_deg: Sequence[float] | None = None,
+                     samples_per_period: int = 100, fit_periods: int = 2,
+                     settling_time_constants: float = 20.0) -> OmctResponse:
+    """OMCT by time simulation of each sine test, with the tilt-rate limit active.
+
+    Each test starts from rest. The washout realisation with the tilt loop split
+    (:func:`emdopt.washout.state_space` with ``split_rate_limit=True``) is augmented with the sine
+    generator of the test input and with the limited tilt angle as an integrator of the limited
+    rate, and discretised exactly (matrix exponential; the limited rate is held over a step). At
+    each step the tilt angle is rate limited::
+
+        theta_lim[k+1] = theta_lim[k] + clip(theta_raw[k+1] - theta_lim[k], +-limit dt)
+
+    and the limited rate ``q_tc_lim = (theta_lim[k+1] - theta_lim[k]) / dt`` drives the rest of
+    the washout. After ``settling_time_constants / sigma_min`` seconds (``sigma_min`` the decay
+    rate of the slowest washout pole) gain and phase come from a least-squares sine fit (sin, cos,
+    constant) over the last ``fit_periods`` whole periods.
+
+    Parameters
+    ----------
+    washout : Washout
+        Includes ``tilt_rate_limit`` [rad/s].
+    frequencies : sequence of float, optional
+        [rad/s]; default :data:`OMCT_FREQUENCIES`.
+    translational_amplitude : float
+        Amplitude of the surge and heave tests [m/s^2] (ICAO: 1).
+    rotational_amplitudes_deg : sequence of float, optional
+        Pitch-attitude amplitude per frequency [deg]; default :data:`ROTATIONAL_AMPLITUDES_DEG`
+        at the OMCT frequencies, :func:`rotational_amplitude_deg` at others.
+    samples_per_period : int
+        Steps per period ``N``. The sine inputs are exact; the only discretisation error is the
+        tilt angle being piecewise linear between steps, a relative error of about
+        ``(2 pi / N)^2 / 12`` in the tilt part of the surge tests (3.3e-4 at N = 100).
+    fit_periods : int
+        Whole periods in the fit.
+    settling_time_constants : float
+        Simulated time before the fit, in units of ``1 / sigma_min``.
+
+    Returns
+    -------
+    OmctResponse
+        ``method="time-domain"``, with ``rate_limited`` (limit active in the fitted periods) and
+        ``amplitudes`` per test. Where the limit is inactive the result equals
+        :func:`omct_response` up to the discretisation error above.
+    """
+    w = _frequencies(frequencies)
+    if rotational_amplitudes_deg is None:
+        default = w.shape == OMCT_FREQUENCIES.shape and np.allclose(w, OMCT_FREQUENCIES)
+        rot_deg = ROTATIONAL_AMPLITUDES_DEG.copy() if default else rotational_amplitude_deg(w)
+    else:
+        rot_deg = np.asarray(rotational_amplitudes_deg, dtype=float).ravel()
+        if rot_deg.shape != w.shape:
+            raise ValueError(f"{rot_deg.size} rotational amplitudes for {w.size} frequencies")
+    if not translational_amplitude > 0 or samples_per_period < 8 or fit_periods < 1:
+        raise ValueError("translational_amplitude > 0, samples_per_period >= 8 and fit_periods >= 1 required")
+    rot = np.radians(rot_deg)
+    nf = w.size
+    trans = np.full(nf, float(translational_amplitude))
+
+    ss = state_space(washout.structure, washout.params, split_rate_limit=True)
+    A, B, C, D = (np.asarray(m, dtype=float).reshape(shape) for m, shape in (
+        (ss.A, (len(ss.states), len(ss.states))), (ss.B, (len(ss.states), len(ss.inputs))),
+        (ss.C, (len(ss.outputs), len(ss.states))), (ss.D, (len(ss.outputs), len(ss.inputs)))))
+    n = A.shape[0]
+    split = "theta_tc_lim" in ss.inputs
+    ext = [ss.inputs.index(u) for u in INPUTS]
+    outputs = tuple(dict.fromkeys(t.output for t in TESTS))
+    rows = [ss.output_index(o) for o in outputs]
+    if split:
+        rows.append(ss.output_index("theta_tc_raw"))
+    j_th = ss.inputs.index("theta_tc_lim") if split else None
+    j_q = ss.inputs.index("q_tc_lim") if split else None
+
+    # Augmented state z = [x, theta_lim, sin(w t), cos(w t)] of one excitation: the sine generator
+    # makes the test input exact, theta_lim integrates the limited rate, the only held input.
+    nt = 1 if split else 0
+    m = n + nt + 2
+    i_th, i_osc = n, n + nt
+    excitations = ("q_v", "fx_v", "fz_v")
+    # q_v = a w cos(w t) (theta_v = a sin(w t)); fx_v, fz_v = a sin(w t)
+    gen = {"q_v": (1, rot * w), "fx_v": (0, trans), "fz_v": (0, trans)}
+    Phi = np.zeros((nf, 3, m, m))
+    Gam = np.zeros((nf, 3, m))
+    Cz = np.zeros((nf, 3, len(rows), m))
+    Dq = D[rows, j_q] if split else np.zeros(len(rows))
+    periods = 2 * np.pi / w
+    N = int(samples_per_period)
+    dt = periods / N
+    for f in range(nf):
+        Om = np.array([[0.0, w[f]], [-w[f], 0.0]])
+        for e, name in enumerate(excitations):
+            trig, amp = gen[name]
+            G = np.zeros((B.shape[1], 2))
+            G[ext[INPUTS.index(name)], trig] = amp[f]
+            Az = np.zeros((m, m))
+            Az[:n, :n] = A
+            Az[:n, i_osc:] = B @ G
+            Az[i_osc:, i_osc:] = Om
+            Bz = np.zeros((m, 1))
+            if split:
+                Az[:n, i_th] = B[:, j_th]
+                Bz[:n, 0] = B[:, j_q]
+                Bz[i_th, 0] = 1.0
+            Phi[f, e], g = zoh(Az, Bz, dt[f])
+            Gam[f, e] = g[:, 0]
+            Cz[f, e, :, :n] = C[rows]
+            Cz[f, e, :, i_osc:] = D[rows] @ G
+            if split:
+                Cz[f, e, :, i_th] = D[rows, j_th]
+    if split and np.any(np.abs(np.einsum("fej,fej->fe", Cz[:, :, -1], Gam)) > 1e-12 * (1 + np.abs(Gam).max())):
+        raise RuntimeError("tilt low-pass is not upstream of the rate limiter")  # pragma: no cover
+
+    # Poles at 0 are the position integrators of a first-order high-pass: no OMCT output sees them.
+    poles = np.linalg.eigvals(A) if n else np.array([])
+    poles = poles[np.abs(poles) > 1e-9]
+    sigma_min = float(np.min(-poles.real)) if poles.size else 1.0
+    settle = settling_time_constants / max(sigma_min, 1e-9)
+    n_periods = int(max(1, math.ceil(settle / periods.min()))) + fit_periods
+    total = n_periods * N
+    fit_from = total - fit_periods * N
+
+    z = np.zeros((nf, 3, m))
+    z[:, :, i_osc + 1] = 1.0
+    limit = washout.tilt_rate_limit * dt[:, None]
+    active = np.zeros((nf, 3), dtype=bool)
+    q_lim = np.zeros((nf, 3))
+    record = np.empty((fit_periods * N, nf, 3, len(rows)))
+    Phi_ = Phi.reshape(nf * 3, m, m)
+    for k in range(total):
+        z = (Phi_ @ z.reshape(nf * 3, m, 1)).reshape(nf, 3, m)
+        if split:
+            th_raw = np.einsum("fej,fej->fe", Cz[:, :, -1], z)
+            step = th_raw - z[:, :, i_th]
+            clipped = np.clip(step, -limit, limit)
+            q_lim = clipped / dt[:, None]
+            z = z + Gam * q_lim[:, :, None]
+            if k >= fit_from:
+                active |= np.abs(step) > limit * (1 + 1e-9)
+        if k >= fit_from:
+            record[k - fit_from] = np.einsum("feoj,fej->feo", Cz, z) + Dq[None, None, :] * q_lim[:, :, None]
+
+    t_fit = (np.arange(fit_from, total) + 1)[:, None] * dt[None, :]
+    linear = omct_response(washout, w)
+    gain, phase, limited, amplitudes = {}, {}, {}, {}
+    for test in TESTS:
+        e = excitations.index(test.input)
+        o = outputs.index(test.output)
+        a_in = rot if test.rotational_input else trans
+        H = np.array([sine_fit(t_fit[:, f], record[:, f, e, o], w[f])[0] for f in range(nf)]) / a_in
+        gain[test.name], phase[test.name] = _gain_phase(H, reference=linear.phase_deg[test.name])
+        limited[test.name] = active[:, e].copy()
+        amplitudes[test.name] = a_in.copy()
+    return OmctResponse(washout.name, w, gain, phase, "time-domain", limited, amplitudes)
+
+
+@dataclass(frozen=True)
+class BoundaryCurve:
+    """A piecewise-linear fidelity boundary through corner points.
+
+    Attributes
+    ----------
+    frequencies : ndarray
+        Corner frequencies [rad/s], increasing.
+    values : ndarray
+        Gain (unit of the test, see :data:`UNITS`) or phase [deg] at the corners.
+    """
+
+    frequencies: np.ndarray
+    values: np.ndarray
+
+
+@dataclass(frozen=True)
+class OmctBoundaries:
+    """User-supplied OMCT fidelity boundaries (none are shipped: see configs/omct/README.md).
+
+    ``curves[test][quantity][side]`` with quantity ``"gain"`` or ``"phase_deg"`` and side
+    ``"lower"`` or ``"upper"``; absent entries are simply not drawn.
+    """
+
+    curves: Mapping[str, Mapping[str, Mapping[str, BoundaryCurve]]]
+    name: str = ""
+    source: str = ""
+    path: str | None = None
+
+    def curve(self, test: str, quantity: str, side: str) -> BoundaryCurve | None:
+        return self.curves.get(test, {}).get(quantity, {}).get(side)

@@ -1,0 +1,272 @@
+"""Self-contained HTML report of an Eigenmode Distortion analysis (edge module: files and figures).
+
+One HTML file with inline CSS and the figures embedded as base64 PNG, no external resources:
+vehicle modes, Eigenmode Distortion, OMCT table and Bode plot, transient amplification and
+eigenvector figures, workspace use on a platform (when requested and available), and the inputs
+that produced it.
+"""
+
+from __future__ import annotations
+
+import base64
+import datetime as _dt
+import html
+import io
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Mapping, Sequence
+
+from . import __version__
+from ._io import write_text
+from .emd import Distortion, Eigenmode, distortion, eigenmodes
+from .laplace import CHANNELS, transient_amplification, transient_view
+from .omct import TESTS, UNITS, omct_response
+from .vehicle import LinearModel
+from .washout import PARAMETERS, SYMBOLS, Washout, unit_of
+
+WorkspaceFn = Callable[..., Mapping[str, Any]]
+
+_CSS = """
+body { font-family: -apple-system, "Segoe UI", Helvetica, Arial, sans-serif; margin: 2em auto; max-width: 1150px;
+       color: #222; line-height: 1.4; padding: 0 1em; }
+h1 { font-size: 1.6em; border-bottom: 2px solid #446; padding-bottom: .2em; }
+h2 { font-size: 1.25em; margin-top: 2em; color: #335; }
+h3 { font-size: 1.05em; margin-top: 1.3em; }
+table { border-collapse: collapse; margin: .6em 0 1em; font-size: .88em; }
+th, td { border: 1px solid #bbb; padding: .25em .55em; }
+th { background: #eef; text-align: left; }
+td.num { text-align: right; font-variant-numeric: tabular-nums; }
+img { max-width: 100%; border: 1px solid #ddd; margin: .5em 0; }
+p.note { color: #555; font-size: .9em; }
+code { background: #f4f4f4; padding: 0 .25em; }
+.unavailable { background: #fff4e0; border: 1px solid #e0b060; padding: .6em .9em; }
+"""
+
+
+@dataclass(frozen=True)
+class ReportInputs:
+    """What produced a report, for its last section.
+
+    Attributes
+    ----------
+    command_line : str
+        As typed (or as reconstructed from the arguments).
+    paths : mapping label -> path
+        Files read (vehicle, washout sets, platform, task).
+    """
+
+    command_line: str = ""
+    paths: Mapping[str, str] = field(default_factory=dict)
+
+
+def _e(x: Any) -> str:
+    return html.escape(str(x), quote=True)
+
+
+def _num(v: Any, spec: str) -> str:
+    if v is None:
+        return "-"
+    v = float(v)
+    if math.isnan(v):
+        return "-"
+    if math.isinf(v):
+        return "inf" if v > 0 else "-inf"
+    return format(v, spec)
+
+
+def _table(table_id: str, headers: Sequence[str], rows: Sequence[Sequence[Any]], numeric_from: int = 1,
+           numeric_to: int | None = None) -> str:
+    head = "".join(f"<th>{_e(h)}</th>" for h in headers)
+    body = []
+    for r in rows:
+        stop = len(r) if numeric_to is None else numeric_to
+        cells = "".join(f'<td class="num">{_e(c)}</td>' if numeric_from <= j < stop else f"<td>{_e(c)}</td>"
+                        for j, c in enumerate(r))
+        body.append(f"<tr>{cells}</tr>")
+    return f'<table id="{_e(table_id)}"><thead><tr>{head}</tr></thead><tbody>{"".join(body)}</tbody></table>'
+
+
+def _figure(fig: Any, alt: str, dpi: int = 90) -> str:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
+    data = base64.b64encode(buf.getvalue()).decode("ascii")
+    return f'<img alt="{_e(alt)}" src="data:image/png;base64,{data}">'
+
+
+def _eig(lam: complex) -> str:
+    if abs(lam.imag) < 1e-12:
+        return f"{lam.real:.4f}"
+    return f"{lam.real:.4f} {'+' if lam.imag >= 0 else '-'} {abs(lam.imag):.4f}j"
+
+
+def _modes_section(model: LinearModel, mode: Eigenmode) -> str:
+    rows = [[m.index, _eig(m.eigenvalue), _num(m.omega_n, ".4f"), _num(m.zeta, ".3f") if m.oscillatory else "-",
+             _num(m.time_constant, ".3f"), ", ".join(m.dominant)] for m in eigenmodes(model)]
+    scas = "with SCAS" if model.scas else "bare airframe"
+    return (f"<h2>Vehicle modes</h2><p>{_e(model.vehicle)} at {model.trim_kt:g} kt, {scas}. Analysed mode: "
+            f"<b>{mode.index}</b>, lambda = {_e(_eig(mode.eigenvalue))} rad/s, omega_n = {mode.omega_n:.3f} rad/s, "
+            f"zeta = {mode.zeta:.3f} ({_e(mode.describe())}).</p>"
+            + _table("modes", ["#", "eigenvalue [rad/s]", "omega_n [rad/s]", "zeta [-]", "tau [s]", "dominant states"],
+                     rows, numeric_from=1, numeric_to=5)
+            + ('<p class="note">' + _e(model.note) + "</p>" if model.note else ""))
+
+
+def _distortion_section(dists: Mapping[str, Distortion]) -> str:
+    names = list(dists)
+    rows = []
+    for c in ("q", "fx", "fz"):
+        rows.append([f"{c} gain [-]"] + [_num(d.gain(c), ".4f") for d in dists.values()])
+        rows.append([f"{c} phase [deg]"] + [_num(d.phase_deg(c), ".2f") for d in dists.values()])
+    return ("<h2>Eigenmode Distortion</h2><p>Simulator over vehicle signal of the mode, "
+            "<code>y_s,c / y_v,c</code> with <code>y_s = H(lambda) y_v</code>: gain 1 [-] and phase 0 deg are "
+            "undistorted.</p>" + _table("distortion", ["channel"] + names, rows))
+
+
+def _omct_section(washouts: Sequence[Washout]) -> tuple[str, list]:
+    from .omct_plot import plot_omct
+
+    responses = [omct_response(w) for w in washouts]
+    parts = ["<h2>OMCT (objective motion cueing test)</h2>",
+             "<p>Linear washout, <code>H(j w)</code>, at the 12 OMCT frequencies. Gain units: "
+             + _e(", ".join(f"{t.name} {UNITS[t.name]}" for t in TESTS)) + "; phase in deg, unwrapped over "
+             "frequency.</p>"]
+    for r in responses:
+        head = ["w [rad/s]"]
+        for t in TESTS:
+            head += [f"{t.name} gain [{UNITS[t.name]}]", f"{t.name} phase [deg]"]
+        rows = []
+        for k, w in enumerate(r.frequencies):
+            row = [_num(w, ".4g")]
+            for t in TESTS:
+                row += [_num(r.gain[t.name][k], ".4g"), _num(r.phase_deg[t.name][k], ".1f")]
+            rows.append(row)
+        parts.append(f"<h3>{_e(r.washout)}</h3>" + _table(f"omct-{r.washout}", head, rows, numeric_from=0))
+    parts.append(_figure(plot_omct(responses), "OMCT Bode plot"))
+    return "".join(parts), responses
+
+
+def _laplace_section(washouts: Sequence[Washout], mode: Eigenmode, channel: str) -> str:
+    from .laplace_plot import plot_laplace
+
+    parts = ["<h2>Transient amplification</h2>",
+             "<p>Diagonal transfer function of each channel (q: q_s/q_v, fx: fx_s/fx_v, fz: fz_s/fz_v) at the "
+             "mode's eigenvalue, <code>|H(lambda)|</code>, against its Bode gain at <code>w = w_n = |lambda|</code>. "
+             "The EMD gain of q and fx also contains the mode's other inputs.</p>"]
+    rows = []
+    for w in washouts:
+        for c in CHANNELS:
+            a = transient_amplification(w, mode, c)
+            rows.append([w.name, c, a.transfer, _num(a.emd_gain_diagonal, ".4f"), _num(a.bode_gain, ".4f"),
+                         _num(a.amplification, ".3f"), _num(a.emd_gain, ".4f")])
+    parts.append(_table("transient", ["washout", "channel", "transfer", "|H(lambda)| [-]", "|H(j w_n)| [-]",
+                                      "ratio [-]", "EMD gain [-]"], rows, numeric_from=3))
+    for w in washouts:
+        parts.append(f"<h3>{_e(w.name)}: |H(s)| of channel {channel}</h3>"
+                     + _figure(plot_laplace(transient_view(w, mode, channel, n=41)), f"Laplace surface {w.name}"))
+    return "".join(parts)
+
+
+def _phasor_section(mode: Eigenmode, dists: Mapping[str, Distortion]) -> str:
+    from .phasor_plot import plot_eigenvectors
+
+    return ("<h2>Eigenvector before and after cueing</h2><p>Top: every signal divided by the vehicle's pitch-rate "
+            "component (fx, fz in (m/s^2)/(rad/s)); bottom: each channel divided by its own vehicle magnitude.</p>"
+            + _figure(plot_eigenvectors(mode, dists), "eigenvector phasor diagram"))
+
+
+def _workspace_section(washouts: Sequence[Washout], workspace: WorkspaceFn | None, platform: Any, task: Any,
+                       vehicle: Any, model: LinearModel, why_not: str) -> str:
+    head = "<h2>Workspace use</h2>"
+    if workspace is None or platform is None:
+        return head + f'<p class="unavailable">Not available: {_e(why_not)}</p>'
+    rows = []
+    for w in washouts:
+        rec = workspace(vehicle, model, w, platform, task)
+        first = rec.get("first_violation_s")
+        rows.append([w.name, "yes" if rec.get("feasible") else "no",
+                     _num(100 * float(rec["max_stroke_fraction"]), ".1f") if rec.get("max_stroke_fraction") is not None
+                     else "-", _num(rec.get("min_margin_m"), ".3f"), "-" if first is None else _num(first, ".2f")])
+    return (head + f"<p>Platform {_e(getattr(platform, 'name', platform))}, task {_e(getattr(task, 'name', task))} "
+            "(washout simulated with the tilt-rate limit).</p>"
+            + _table("workspace", ["washout", "within limits", "peak stroke used [%]", "smallest margin [m]",
+                                   "first limit crossed [s]"], rows))
+
+
+def _inputs_section(washouts: Sequence[Washout], inputs: ReportInputs) -> str:
+    parts = ["<h2>Inputs</h2>",
+             f"<p>emdopt {_e(__version__)}; generated {_e(_dt.datetime.now().isoformat(timespec='seconds'))}.</p>"]
+    if inputs.command_line:
+        parts.append(f"<p>Command line: <code>{_e(inputs.command_line)}</code></p>")
+    if inputs.paths:
+        parts.append(_table("files", ["input", "file"], [[k, v] for k, v in inputs.paths.items()], numeric_from=2))
+    rows = []
+    for p in PARAMETERS:
+        cells = []
+        for w in washouts:
+            cells.append(_num(w.params[p], ".4g") if p in w.params else "off")
+        rows.append([f"{p} ({SYMBOLS[p]}) [{unit_of(p)}]"] + cells)
+    rows.append(["tilt rate limit [deg/s]"] + [_num(math.degrees(w.tilt_rate_limit), ".3g") if w.structure.tilt
+                                               else "off" for w in washouts])
+    rows.append(["structure (surge, heave order; tilt; pitch)"]
+                + [f"{w.structure.surge_order}, {w.structure.heave_order}; "
+                   f"{'tilt' if w.structure.tilt else 'no tilt'}; {'pitch' if w.structure.pitch else 'no pitch'}"
+                   for w in washouts])
+    parts.append("<h3>Washout parameters</h3>" + _table("parameters", ["parameter"] + [w.name for w in washouts], rows))
+    return "".join(parts)
+
+
+def build_report(vehicle: Any, model: LinearModel, mode: Eigenmode, washouts: Sequence[Washout], *,
+                 platform: Any = None, task: Any = None, workspace: WorkspaceFn | None = None,
+                 workspace_note: str = "", inputs: ReportInputs | None = None, channel: str = "fz") -> str:
+    """The report's HTML text.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    model : LinearModel
+    mode : Eigenmode
+        The analysed mode.
+    washouts : sequence of Washout
+    platform, task : optional
+        Loaded platform and task for the workspace section.
+    workspace : callable, optional
+        ``workspace(vehicle, model, washout, platform, task) -> dict`` with keys ``feasible``,
+        ``max_stroke_fraction``, ``min_margin_m``, ``first_violation_s``; the section says
+        ``workspace_note`` when it is None or no platform is given.
+    inputs : ReportInputs, optional
+    channel : str
+        Channel of the transient-amplification surfaces (default fz).
+    """
+    names = []
+    for w in washouts:
+        name, k = w.name, 2
+        while name in names:
+            name, k = f"{w.name} ({k})", k + 1
+        names.append(name)
+    dists = {n: distortion(w, mode) for n, w in zip(names, washouts)}
+    omct_html, _ = _omct_section(washouts)
+    body = [
+        f"<h1>Eigenmode Distortion report: {_e(getattr(vehicle, 'name', model.vehicle))}, "
+        f"{_e(', '.join(w.name for w in washouts))}</h1>",
+        _modes_section(model, mode),
+        _distortion_section(dists),
+        omct_html,
+        _laplace_section(washouts, mode, channel),
+        _phasor_section(mode, dists),
+        _workspace_section(washouts, workspace, platform, task, vehicle, model,
+                           workspace_note or "no platform given (use --platform P --task T)"),
+        _inputs_section(washouts, inputs or ReportInputs()),
+    ]
+    return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+            f"<title>emdopt report: {_e(model.vehicle)}</title><style>{_CSS}</style></head><body>"
+            + "\n".join(body) + "</body></html>\n")
+
+
+def write_report(directory: str | os.PathLike, html_text: str) -> Path:
+    """Write ``DIR/report.html`` atomically; returns its path."""
+    return write_text(Path(directory) / "report.html", html_text)
+
+
+__all__ = ["ReportInputs", "build_report", "write_report"]

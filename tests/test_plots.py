@@ -1,0 +1,103 @@
+"""Figures: drawn with the Agg backend, written, read back and checked to show something."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from matplotlib import image as mpimg
+from matplotlib.figure import Figure
+
+from emdopt._io import save_figure
+from emdopt.cli import main
+from emdopt.emd import distortion
+
+
+def assert_picture(path):
+    """The PNG exists, is not blank and is not all white."""
+    img = mpimg.imread(str(path))
+    assert img.ndim == 3 and img.shape[0] > 100 and img.shape[1] > 100
+    rgb = img[..., :3]
+    assert float(rgb.var()) > 0
+    assert float(rgb.min()) < 0.9  # something darker than the background
+
+
+def test_plot_omct_with_boundaries(tmp_path, washouts):
+    from emdopt.omct import BoundaryCurve, OmctBoundaries, omct_response, omct_time_domain
+    from emdopt.omct_plot import plot_omct
+
+    b = OmctBoundaries({"pitch": {"gain": {"lower": BoundaryCurve(np.array([0.5, 10.0]), np.array([0.2, 0.5]))}}})
+    resp = [omct_response(washouts["emd-ch47"]), omct_response(washouts["heave-only"]),
+            omct_time_domain(washouts["emd-ah64"], [0.5, 2.0])]
+    fig = plot_omct(resp, b)
+    assert isinstance(fig, Figure) and len(fig.axes) == 10
+    assert any(line.get_label() == "lower boundary" for line in fig.axes[0].get_lines())
+    assert_picture(save_figure(fig, tmp_path / "omct.png"))
+
+
+def test_plot_omct_into_given_axes(washouts):
+    from emdopt.omct import omct_response
+    from emdopt.omct_plot import plot_omct
+
+    fig = Figure()
+    axes = fig.subplots(2, 5)
+    assert plot_omct(omct_response(washouts["stoev"]), ax=axes) is fig
+
+
+def test_plot_laplace(tmp_path, washouts, fastest_mode):
+    from emdopt.laplace import transient_view
+    from emdopt.laplace_plot import plot_laplace
+
+    view = transient_view(washouts["heave-only"], fastest_mode, "fz", n=31)
+    fig = plot_laplace(view)
+    assert len(fig.axes) == 2 and all(a.name == "3d" for a in fig.axes)
+    assert_picture(save_figure(fig, tmp_path / "laplace.png"))
+
+
+def test_plot_eigenvectors(tmp_path, washouts, fastest_mode):
+    from emdopt.phasor_plot import plot_eigenvectors
+
+    dists = {n: distortion(washouts[n], fastest_mode) for n in ("emd-ch47", "emd-ah64", "desdemona")}
+    fig = plot_eigenvectors(fastest_mode, dists)
+    assert len(fig.axes) == 6
+    # top row is normalised to the vehicle's pitch rate: the vehicle q arrow is the real unit arrow
+    q = fig.axes[0].collections[0]
+    np.testing.assert_allclose([q.U[0], q.V[0]], [1.0, 0.0], atol=1e-12)
+    assert_picture(save_figure(fig, tmp_path / "eig.png"))
+
+
+def test_plot_participation(tmp_path, model20):
+    from scipy.signal import lsim
+
+    from emdopt.participation import mode_participation
+    from emdopt.participation_plot import plot_participation
+
+    n = model20.n_states
+    t = np.linspace(0.0, 5.0, 501)
+    _, _, x = lsim((model20.A, np.zeros((n, 1)), np.eye(n), np.zeros((n, 1))), np.zeros_like(t), t, X0=np.ones(n))
+    fig = plot_participation(mode_participation(model20, (t, x)))
+    assert len(fig.axes[0].get_lines()) == 7  # 9 modes, two conjugate pairs drawn once
+    assert_picture(save_figure(fig, tmp_path / "mpf.png"))
+
+
+def test_cli_plot_eigenvectors(capsys, tmp_path):
+    png = tmp_path / "eig.png"
+    code = main(["plot", "eigenvectors", "--vehicle", "ch47", "--washout", "emd-ch47", "--washout", "desdemona",
+                 "--mode", "fastest", "--out", str(png)])
+    out, err = capsys.readouterr()
+    assert code == 0 and err == "" and str(png) in out and "emd-ch47" in out
+    assert_picture(png)
+
+
+def test_cli_plot_eigenvectors_unknown_washout(capsys, tmp_path):
+    code = main(["plot", "eigenvectors", "--washout", "nope", "--out", str(tmp_path / "x.png")])
+    out, err = capsys.readouterr()
+    assert code == 2 and "unknown washout set 'nope'" in err and err.count("\n") == 1
+    assert not (tmp_path / "x.png").exists()
+
+
+@pytest.mark.parametrize("channel", ["q", "fx"])
+def test_cli_plot_laplace_channels(capsys, tmp_path, channel):
+    png = tmp_path / f"{channel}.png"
+    assert main(["plot", "laplace", "--washout", "stoev", "--channel", channel, "--out", str(png)]) == 0
+    capsys.readouterr()
+    assert_picture(png)
