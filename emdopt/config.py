@@ -455,7 +455,7 @@ def washout_to_yaml(washout: Washout, comment: str = "") -> str:
 
 
 def _r(v: float) -> float:
-    return float(f"{float(v):.6g}")
+    return float(f"{float(v):.10g}")
 
 
 # ----------------------------------------------------------------------------------------------

@@ -60,8 +60,9 @@ def add_vehicle_arguments(p, mode: bool = True) -> None:
                    help="trim airspeed [kt] (default: 20)")
     p.add_argument("--no-scas", action="store_true", help="bare airframe, without the stability augmentation")
     if mode:
-        p.add_argument("--mode", default="fastest", metavar="fastest|INDEX",
-                       help="eigenmode to judge: 'fastest' (default) or an index of `emdopt modes`")
+        p.add_argument("--mode", default="fastest", metavar="fastest|mpf|INDEX",
+                       help="eigenmode to judge: 'fastest' (default), 'mpf' (highest participation along the "
+                            "task) or an index of `emdopt modes`")
 
 
 def load_model(args):

@@ -69,8 +69,16 @@ def run(args) -> int:
     task_names = args.task or list(config.tasks)
     tasks = [get_task(t) for t in task_names]
     table_modes = eigenmodes(model)
-    mode_specs = [(args.mode, 1.0)] if args.mode is not None else list(config.modes)
-    modes = [(select_mode(table_modes, spec), w) for spec, w in mode_specs]
+    if args.mode is not None and str(args.mode).strip().lower() == "mpf":
+        # the mode that participates most in the first task that is not the mode excitation itself
+        from ..participation import mode_participation
+
+        mpf_task = next((t for t in tasks if t.kind != "mode-excitation"), None) or get_task("accel-decel")
+        modes = [(mode_participation(model, run_task(mpf_task, model), table_modes).dominant(), 1.0)]
+        say(f"mode {modes[0][0].index} has the highest participation along {mpf_task.name}")
+    else:
+        mode_specs = [(args.mode, 1.0)] if args.mode is not None else list(config.modes)
+        modes = [(select_mode(table_modes, spec), w) for spec, w in mode_specs]
     mode = modes[0][0]
     histories = [run_task(t, model, mode=mode if t.kind == "mode-excitation" else None) for t in tasks]
     baselines = {name: get_washout(name) for name in config.baselines}
