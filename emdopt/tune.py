@@ -218,7 +218,7 @@ class TuningProblem:
         Pm, Gm = ca.SX.sym("Phi", Phi.sparsity()), ca.SX.sym("Gam", Gam.sparsity())
         step = ca.Function("step", [xk, uk, Pm, Gm], [Pm @ xk + Gm @ uk])
         margin = 0.0  # applied through the bounds at solve time (see ubg)
-        g_parts, hi, with_margin, usage = [], [], [], []
+        g_parts, hi, with_margin, usage, tilt_rows = [], [], [], [], []
         s_len, s_rate = SMOOTHING["length_m"], SMOOTHING["rate_rad_s"]
 
         def peak(v, smooth):  # smooth upper bound of max(v) over a row vector
@@ -279,7 +279,10 @@ class TuningProblem:
                 g_parts.append(peak(ca.horzcat(Y[6, :], -Y[6, :]), s_rate))
                 hi.append(self.config.tilt_rate_limit)
                 with_margin.append(False)
+                tilt_rows.append(len(g_parts) - 1)
         self._with_margin = np.array(with_margin, dtype=bool)
+        self._tilt = np.zeros(len(g_parts), dtype=bool)
+        self._tilt[tilt_rows] = True
         self._usage = ca.vertcat(*usage) if usage else ca.SX(0, 1)
         if not g_parts:
             return ca.SX(0, 1), np.zeros(0), np.zeros(0)
@@ -293,32 +296,35 @@ class TuningProblem:
         out.update({p: float(v) for p, v in zip(self.free, x)})
         return out
 
-    def upper_bounds(self, margin_m: float | None = None) -> np.ndarray:
-        """Upper bounds of the constraints with a margin [m] on the length limits."""
+    def upper_bounds(self, margin_m: float | None = None, tilt_scale: float = 1.0) -> np.ndarray:
+        """Upper bounds of the constraints with a margin [m] on the length limits and the tilt-rate
+        limit scaled by ``tilt_scale``."""
         m = self.margin_m if margin_m is None else margin_m
-        return self.ubg - m * self._with_margin
+        ub = self.ubg - m * self._with_margin
+        return np.where(self._tilt, ub * tilt_scale, ub)
 
-    def violation(self, x: Sequence[float], margin_m: float | None = None) -> float:
+    def violation(self, x: Sequence[float], margin_m: float | None = None, tilt_scale: float = 1.0) -> float:
         """Largest constraint violation of the NLP at ``x`` (its own discretisation)."""
         if self.n_constraints == 0:
             return 0.0
         g = np.array(self.g_function(np.asarray(x, dtype=float))).ravel()
-        return float(max(0.0, np.max(g - self.upper_bounds(margin_m))))
+        return float(max(0.0, np.max(g - self.upper_bounds(margin_m, tilt_scale))))
 
     def cost(self, x: Sequence[float]) -> float:
         return float(self.cost_function(np.asarray(x, dtype=float)))
 
-    def solve(self, x0: Sequence[float], label: str = "", margin_m: float | None = None) -> tuple[np.ndarray, StartRecord]:
+    def solve(self, x0: Sequence[float], label: str = "", margin_m: float | None = None,
+              tilt_scale: float = 1.0) -> tuple[np.ndarray, StartRecord]:
         """One IPOPT solve from ``x0`` (clipped into the bounds), with a margin [m] on the length
-        limits (default: the problem's)."""
+        limits (default: the problem's) and the tilt-rate limit scaled by ``tilt_scale``."""
         x0 = np.clip(np.asarray(x0, dtype=float), self.lbx, self.ubx)
         t0 = time.perf_counter()
-        ubg = self.upper_bounds(margin_m)
+        ubg = self.upper_bounds(margin_m, tilt_scale)
         sol = self.solver(x0=x0, lbx=self.lbx, ubx=self.ubx, lbg=self.lbg, ubg=ubg)
         stats = self.solver.stats()
         x = np.array(sol["x"]).ravel()
         rec = StartRecord(label, stats.get("return_status", "unknown"), int(stats.get("iter_count", -1)),
-                          self.cost(x), time.perf_counter() - t0, self.violation(x, margin_m))
+                          self.cost(x), time.perf_counter() - t0, self.violation(x, margin_m, tilt_scale))
         return x, rec
 
     def _task_inputs(self, hist: TaskHistory) -> np.ndarray:
@@ -421,6 +427,7 @@ def tune(config: TuningConfig, modes: Sequence[tuple[Eigenmode, float]], platfor
     say = progress or (lambda msg: None)
     settings = settings or SolverSettings()
     margin = config.margin_m
+    tilt_scale = 1.0
     t_solve = 0.0
     all_starts: list[StartRecord] = []
     x_best = None
@@ -437,7 +444,7 @@ def tune(config: TuningConfig, modes: Sequence[tuple[Eigenmode, float]], platfor
             results = []
             starts = start_points(config, baselines) if x_best is None else [("previous round", x_best)]
             for k, (label, x0) in enumerate(starts, 1):
-                x, rec = problem.solve(x0, label, margin_m=margin)
+                x, rec = problem.solve(x0, label, margin_m=margin, tilt_scale=tilt_scale)
                 t_solve += rec.solve_time_s
                 all_starts.append(rec)
                 ok = rec.status in _CONVERGED and rec.max_violation < 1e-6
@@ -463,9 +470,14 @@ def tune(config: TuningConfig, modes: Sequence[tuple[Eigenmode, float]], platfor
         if not problem.free:
             return TuningResult(washout, emd_cost(washout, modes, config.weights), status, iters, t_solve,
                                 problem.build_time_s, all_starts, usage, limited, margin, 0, problem.n_constraints, rnd)
-        margin += max(worst, 1e-3) + 1e-3
-        say(f"the plain simulator found a limit crossed ({worst * 1e3:.1f} mm); tightening the NLP margin to "
-            f"{margin * 1e3:.1f} mm")
+        if any(limited.values()):
+            tilt_scale *= 0.97
+            say(f"the plain simulator's tilt-rate limiter engaged; tightening the NLP tilt-rate bound to "
+                f"{100 * tilt_scale:.0f} % of the limit")
+        if not all(u.feasible for u in usage.values()):
+            margin += max(worst, 1e-3) + 1e-3
+            say(f"the plain simulator found a limit crossed ({worst * 1e3:.1f} mm); tightening the NLP margin to "
+                f"{margin * 1e3:.1f} mm")
     raise SolverError(f"the optimised set still crosses a limit in the plain simulator after {max_rounds} rounds "
                       f"of margin tightening (NLP margin {margin:.3f} m)")
 
