@@ -24,6 +24,7 @@ from .emd import Distortion, Eigenmode, distortion, eigenmodes
 from .laplace import CHANNELS, transient_amplification, transient_view
 from .omct import TESTS, UNITS, omct_response
 from .vehicle import LinearModel
+from .washout import unique_labels
 from .washout import PARAMETERS, SYMBOLS, Washout, unit_of
 
 WorkspaceFn = Callable[..., Mapping[str, Any]]
@@ -239,12 +240,7 @@ def build_report(vehicle: Any, model: LinearModel, mode: Eigenmode, washouts: Se
     channel : str
         Channel of the transient-amplification surfaces (default fz).
     """
-    names = []
-    for w in washouts:
-        name, k = w.name, 2
-        while name in names:
-            name, k = f"{w.name} ({k})", k + 1
-        names.append(name)
+    names = unique_labels(washouts)
     dists = {n: distortion(w, mode) for n, w in zip(names, washouts)}
     omct_html, _ = _omct_section(washouts)
     body = [

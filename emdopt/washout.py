@@ -159,6 +159,17 @@ class Washout:
         return state_space(self.structure, self.params, split_rate_limit=split_rate_limit)
 
 
+def unique_labels(washouts: Sequence[Washout]) -> list[str]:
+    """Names of washout sets for display, made distinct: "set", "set (2)", ..."""
+    names: list[str] = []
+    for w in washouts:
+        name, k = w.name, 2
+        while name in names:
+            name, k = f"{w.name} ({k})", k + 1
+        names.append(name)
+    return names
+
+
 def _polymul(a: Sequence[Any], b: Sequence[Any]) -> list[Any]:
     """Product of two polynomials given highest power first (any coefficient type)."""
     out: list[Any] = [0] * (len(a) + len(b) - 1)

@@ -98,16 +98,12 @@ def run_eigenvectors(args) -> int:
     from ..config import get_washout
     from ..emd import distortion
     from ..phasor_plot import plot_eigenvectors
+    from ..washout import unique_labels
 
     washouts = [get_washout(w) for w in args.washout]
     vehicle, model = load_model(args)
     mode = resolve_mode(args, model)
-    names = []
-    for w in washouts:
-        name, k = w.name, 2
-        while name in names:
-            name, k = f"{w.name} ({k})", k + 1
-        names.append(name)
+    names = unique_labels(washouts)
     dists = {n: distortion(w, mode) for n, w in zip(names, washouts)}
     path = save_figure(plot_eigenvectors(mode, dists), args.out)
     yv = mode.perceived
