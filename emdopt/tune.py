@@ -353,6 +353,7 @@ class TuningResult:
     n_variables: int
     n_constraints: int
     rounds: int
+    nlp_tasks: list[str] = field(default_factory=list)
 
     @property
     def feasible(self) -> bool:
@@ -362,6 +363,7 @@ class TuningResult:
         return {"status": self.status, "iterations": self.iterations, "solve_time_s": self.solve_time_s,
                 "build_time_s": self.build_time_s, "starts": len(self.starts), "rounds": self.rounds,
                 "nlp_margin_m": self.nlp_margin_m, "variables": self.n_variables, "constraints": self.n_constraints,
+                "nlp_tasks": self.nlp_tasks,
                 "start_log": [vars(s) for s in self.starts]}
 
 
@@ -414,8 +416,17 @@ def least_motion(config: TuningConfig) -> dict[str, float]:
 def tune(config: TuningConfig, modes: Sequence[tuple[Eigenmode, float]], platform,
          histories: Sequence[TaskHistory], baselines: Mapping[str, Washout],
          settings: SolverSettings | None = None, name: str = "optimised",
-         progress: Callable[[str], None] | None = None, max_rounds: int = 4) -> TuningResult:
+         progress: Callable[[str], None] | None = None, max_rounds: int = 4,
+         exchange: bool = True) -> TuningResult:
     """Solve the tuning problem and verify the result.
+
+    Tasks are exchanged: the NLP first holds only the task with the fewest samples; the solution is
+    re-simulated on every task by the plain simulator, and the tasks it violates join the NLP,
+    which is rebuilt and solved again. A solution of the smaller problem that satisfies every task
+    is a solution of the whole problem (it is optimal for a relaxation and feasible for the
+    original), so this only saves work (``exchange=False`` puts every task in the NLP from the
+    start). Limits that slip between the NLP's samples on a task it
+    already holds tighten the margin (or the tilt-rate bound) instead.
 
     Raises
     ------
@@ -428,21 +439,26 @@ def tune(config: TuningConfig, modes: Sequence[tuple[Eigenmode, float]], platfor
     settings = settings or SolverSettings()
     margin = config.margin_m
     tilt_scale = 1.0
-    t_solve = 0.0
+    t_solve = t_build = 0.0
     all_starts: list[StartRecord] = []
     x_best = None
+    samples = [len(h.t) * h.dt for h in histories]
+    active = ([int(np.argmin(samples))] if histories else []) if exchange else list(range(len(histories)))
     problem = None
-    problem = TuningProblem(config, modes, platform, histories, settings)
-    say(f"NLP: {problem.n_variables} variables, {problem.n_constraints} constraints, built in "
-        f"{problem.build_time_s:.2f} s")
-    for rnd in range(1, max_rounds + 1):
+    new_set = True
+    for rnd in range(1, max_rounds + len(histories) + 1):
+        if new_set:
+            problem = TuningProblem(config, modes, platform, [histories[i] for i in active], settings)
+            t_build += problem.build_time_s
+            say(f"NLP on {', '.join(histories[i].name for i in active) or 'no task'}: {problem.n_variables} "
+                f"variables, {problem.n_constraints} constraints, built in {problem.build_time_s:.2f} s")
         if not problem.free:
             x_best = np.zeros(0)
             status, iters = "fixed (no free parameter)", 0
             all_starts.append(StartRecord("fixed", status, 0, problem.cost(x_best), 0.0, problem.violation(x_best)))
         else:
             results = []
-            starts = start_points(config, baselines) if x_best is None else [("previous round", x_best)]
+            starts = start_points(config, baselines) if new_set else [("previous round", x_best)]
             for k, (label, x0) in enumerate(starts, 1):
                 x, rec = problem.solve(x0, label, margin_m=margin, tilt_scale=tilt_scale)
                 t_solve += rec.solve_time_s
@@ -454,32 +470,43 @@ def tune(config: TuningConfig, modes: Sequence[tuple[Eigenmode, float]], platfor
                 if ok:
                     results.append((rec.cost, k, x, rec))
             if not results:
-                _explain_failure(config, platform, histories, all_starts, margin)
+                _explain_failure(config, platform, [histories[i] for i in active], all_starts, margin)
             cost, _, x_best, rec = min(results, key=lambda r: (round(r[0], 12), r[1]))
             status, iters = rec.status, rec.iterations
         washout = Washout(name=name, structure=config.structure, params=problem.params(x_best),
                           tilt_rate_limit=config.tilt_rate_limit,
                           description=f"EMD-optimised set ({config.name} tuning, platform {platform.name})")
         usage, limited = verify(washout, platform, histories, config.margin_m)
-        worst = max((_shortfall(u) for u in usage.values()), default=0.0)
-        if all(u.feasible for u in usage.values()) and not any(limited.values()):
+        failing = [i for i, h in enumerate(histories) if not usage[h.name].feasible or limited[h.name]]
+
+        def result() -> TuningResult:
+            return TuningResult(washout, emd_cost(washout, modes, config.weights), status, iters, t_solve, t_build,
+                                all_starts, usage, limited, margin, problem.n_variables, problem.n_constraints, rnd,
+                                [histories[i].name for i in active])
+
+        if not failing:
             say(f"verified by the plain simulator: within limits on every task (round {rnd})")
-            return TuningResult(washout, emd_cost(washout, modes, config.weights), status, iters, t_solve,
-                                problem.build_time_s, all_starts, usage, limited, margin, problem.n_variables,
-                                problem.n_constraints, rnd)
+            return result()
         if not problem.free:
-            return TuningResult(washout, emd_cost(washout, modes, config.weights), status, iters, t_solve,
-                                problem.build_time_s, all_starts, usage, limited, margin, 0, problem.n_constraints, rnd)
-        if any(limited.values()):
+            return result()
+        new_tasks = [i for i in failing if i not in active]
+        new_set = bool(new_tasks)
+        if new_set:
+            active = sorted(active + new_tasks)
+            say(f"the plain simulator found limits crossed along {', '.join(histories[i].name for i in new_tasks)}; "
+                "adding to the NLP")
+            continue
+        if any(limited[histories[i].name] for i in failing):
             tilt_scale *= 0.97
             say(f"the plain simulator's tilt-rate limiter engaged; tightening the NLP tilt-rate bound to "
                 f"{100 * tilt_scale:.0f} % of the limit")
-        if not all(u.feasible for u in usage.values()):
+        if any(not usage[histories[i].name].feasible for i in failing):
+            worst = max(_shortfall(usage[histories[i].name]) for i in failing)
             margin += max(worst, 1e-3) + 1e-3
             say(f"the plain simulator found a limit crossed ({worst * 1e3:.1f} mm); tightening the NLP margin to "
                 f"{margin * 1e3:.1f} mm")
-    raise SolverError(f"the optimised set still crosses a limit in the plain simulator after {max_rounds} rounds "
-                      f"of margin tightening (NLP margin {margin:.3f} m)")
+    raise SolverError(f"the optimised set still crosses a limit in the plain simulator after {rnd} rounds "
+                      f"(NLP margin {margin:.3f} m)")
 
 
 def _shortfall(u: WorkspaceUsage) -> float:

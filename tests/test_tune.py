@@ -160,3 +160,18 @@ def test_cli_infeasible_exit_code(tmp_path, capsys):
     code = main(["tune", "--platform", str(plat), "--task", "mode-excitation", "--quiet"])
     err = capsys.readouterr()[1]
     assert code == 2 and "no washout set within the tuning bounds keeps tiny" in err and err.count("\n") == 1
+
+
+def test_task_exchange_matches_full_problem(model20, fastest_mode):
+    """A binding long task not in the first NLP is added, and the result equals the full solve."""
+    config = replace(get_tuning("default"), spread_starts=0)
+    platform = get_platform(config.platform)
+    gentle = replace(get_task("mode-excitation").with_timing(step_s=TASK_STEP), parameters={"peak_pitch_rate_deg_s": 0.3})
+    histories = [run_task(get_task("accel-decel").with_timing(step_s=TASK_STEP), model20), run_task(gentle, model20)]
+    baselines = {n: get_washout(n) for n in config.baselines}
+    settings = SolverSettings(**config.solver)
+    swapped = tune(config, [(fastest_mode, 1.0)], platform, histories, baselines, settings)
+    full = tune(config, [(fastest_mode, 1.0)], platform, histories, baselines, settings, exchange=False)
+    assert swapped.nlp_tasks == ["accel-decel", "mode-excitation"]  # the short task alone was not enough
+    assert swapped.feasible and full.feasible
+    assert swapped.cost == pytest.approx(full.cost, rel=1e-4)
