@@ -10,7 +10,7 @@ For each: wall time, objective reached, largest constraint violation (the NLP's 
 function evaluations. Then the growth of IPOPT's solve time with task length (a single accel-decel
 task at 20 Hz). Prints a table; ``--json`` adds a last line with the results.
 
-    python benchmarks/bench_tune.py [--json] [--de-maxiter 60]
+    python benchmarks/bench_tune.py [--json] [--de-maxiter 1000]
 """
 
 from __future__ import annotations
@@ -51,7 +51,7 @@ def accel_decel(length: float, step: float) -> Task:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true")
-    ap.add_argument("--de-maxiter", type=int, default=60)
+    ap.add_argument("--de-maxiter", type=int, default=1000)
     args = ap.parse_args()
 
     config = replace(get_tuning("default"), step_s=0.05)
@@ -87,7 +87,7 @@ def main() -> None:
     g = Counted(lambda x: np.array(problem.g_function(x)).ravel())
     t0 = time.perf_counter()
     r = differential_evolution(cost, list(zip(problem.lbx, problem.ubx)), constraints=[NonlinearConstraint(g, -np.inf, ub)],
-                               seed=1, maxiter=args.de_maxiter, popsize=15, tol=1e-10, polish=False, x0=x0)
+                               seed=1, maxiter=args.de_maxiter, popsize=15, tol=1e-3, polish=False, x0=x0)
     results["differential_evolution"] = {"wall_s": time.perf_counter() - t0, "objective": float(r.fun),
                                          "max_violation": problem.violation(r.x), "evaluations": cost.n + g.n,
                                          "status": f"{r.message} ({args.de_maxiter} generations)"}

@@ -632,7 +632,7 @@ def load_tuning(path: str | os.PathLike):
     for p in active:
         pre = f"parameters.{p}"
         if p not in pm:
-            ck.fail(pre, f"missing: the structure uses this parameter; give {{min, max}} or {{fixed: value}}", ck.line_of(pm))
+            ck.fail(pre, "missing: the structure uses this parameter; give {min, max} or {fixed: value}", ck.line_of(pm))
         spec = ck.mapping(pm[p], pre, ck.line_of(pm, p))
         kind = "gain" if p.endswith("gain") else ("damping" if p.endswith("damping") else "frequency")
         rng = {"gain": dict(lo=GAIN_RANGE[0], hi=GAIN_RANGE[1], lo_open=True),

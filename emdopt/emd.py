@@ -21,7 +21,7 @@ import numpy as np
 
 from .errors import ConfigError
 from .vehicle import LinearModel
-from .washout import CUES, INPUTS, Washout, WashoutStructure, cwa_response, state_space
+from .washout import CUES, Washout, WashoutStructure, cwa_response, state_space
 
 DOMINANT_THRESHOLD = 0.15
 """A state is listed as dominant in a mode when its eigenvector component is at least this fraction

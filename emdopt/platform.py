@@ -13,7 +13,7 @@ EMD-REFERENCE sec. 7.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Mapping, Sequence
+from typing import Mapping
 
 import numpy as np
 

@@ -235,7 +235,6 @@ def run_task(task: Task, model: LinearModel, mode=None) -> TaskHistory:
         x_eq1, u_eq1 = equilibrium(model, 1.0)  # linear in the speed change
         x_acc, u_acc = accelerating(model)
         K = _pilot_gain(Ad, Bd, ground, climb, dt)
-        dist_ref = np.concatenate([[0.0], np.cumsum((v_ref[1:] + v_ref[:-1]) / 2) * dt])
         dv0 = v_ref[0] - v_trim
         x[0] = x_eq1 * dv0
         e_x = h = 0.0

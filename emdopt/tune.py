@@ -30,7 +30,7 @@ from ._complex import Cx
 from .emd import Eigenmode, distortion, distortion_ratios
 from .errors import InfeasibleError, SolverError
 from .motion import simulate_washout
-from .platform import BoxPlatform, HexapodPlatform, WorkspaceUsage, workspace_usage
+from .platform import HexapodPlatform, WorkspaceUsage, workspace_usage
 from .tasks import TaskHistory
 from .washout import CUES, OUTPUTS, PARAMETERS, Washout, WashoutStructure, state_space
 

@@ -21,9 +21,8 @@ Inputs are the vehicle's perceived signals ``(q_v [rad/s], fx_v [m/s^2], fz_v [m
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field, replace
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 

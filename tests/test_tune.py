@@ -104,11 +104,10 @@ def test_infeasible_problem_is_explained(setup):
              baselines, SolverSettings(**config.solver))
 
 
-def test_all_fixed_reproduces_evaluate(setup, capsys, tmp_path):
+def test_all_fixed_reproduces_evaluate(capsys, tmp_path):
     """A tuning file with every parameter fixed at set C's values gives set C's distortion."""
     from emdopt.cli import main
 
-    config = setup[0]
     c = get_washout("emd-ch47")
     text = ["name: fixed", "structure: {surge_order: 3, heave_order: 3, tilt: true, pitch: true}", "parameters:"]
     text += [f"  {p}: {{fixed: {v}}}" for p, v in c.params.items()]

@@ -4,7 +4,6 @@ published sets."""
 from __future__ import annotations
 
 import math
-import os
 import sys
 from pathlib import Path
 
@@ -56,8 +55,7 @@ def _set_record(vehicle, model, mode, washout, modes, weights, usage, limited, p
 
 
 def run(args) -> int:
-    from .._io import save_figure, write_json, write_text
-    from ..config import get_platform, get_task, get_tuning, get_washout, washout_to_yaml
+    from ..config import get_platform, get_task, get_tuning, get_washout
     from ..emd import eigenmodes, select_mode
     from ..tasks import run_task
     from ..tune import SolverSettings, tune, verify
