@@ -40,8 +40,10 @@ TIE_BREAK = 1e-4
 """Weight of the mean stroke fraction added to the EMD cost inside the NLP, to make the optimum
 unique where the distortion alone does not decide (small against any real distortion difference)."""
 
-SMOOTHING = {"length_m": 0.002, "rate_rad_s": math.radians(0.02)}
-"""Smoothing of the peak-over-time constraints: 2 mm on lengths, 0.02 deg/s on the tilt rate."""
+SMOOTHING = 0.004
+"""Smoothing of the peak-over-time constraints, as a fraction of the room between neutral and the
+limit (2.2 mm on the SRS jacks, 0.012 deg/s on the 3 deg/s tilt rate). The smooth peak exceeds the
+true one by at most this times log(samples), and usually by far less."""
 _INFEASIBLE = ("Infeasible_Problem_Detected",)
 
 
@@ -200,7 +202,7 @@ class TuningProblem:
 
         The washout is simulated over all samples of a task; each limit is then enforced on a
         smooth upper bound of its peak over time, ``max_k g_k <= s log sum_k exp(g_k / s)``, with
-        smoothing ``s`` of :data:`SMOOTHING` (a few mm): a handful of constraints instead of one per
+        smoothing ``s`` of :data:`SMOOTHING` of the room to the limit: a handful of constraints instead of one per
         sample and leg, always on the safe side of the true peak.
         """
         st = self.config.structure
@@ -219,7 +221,6 @@ class TuningProblem:
         step = ca.Function("step", [xk, uk, Pm, Gm], [Pm @ xk + Gm @ uk])
         margin = 0.0  # applied through the bounds at solve time (see ubg)
         g_parts, hi, with_margin, usage, tilt_rows = [], [], [], [], []
-        s_len, s_rate = SMOOTHING["length_m"], SMOOTHING["rate_rad_s"]
 
         def peak(v, smooth):  # smooth upper bound of max(v) over a row vector
             return smooth * ca.logsumexp(ca.vec(v) / smooth)
@@ -237,6 +238,8 @@ class TuningProblem:
             if legs is not None:
                 L = legs.map(N)(Y[0:3, :])
                 j = self.platform.jacks
+                s_len = SMOOTHING * float(min(j.max_length - geo.neutral_lengths().max(),
+                                              geo.neutral_lengths().min() - j.min_length))
                 for i in range(6):
                     g_parts += [peak(L[i, :], s_len), peak(-L[i, :], s_len)]
                     hi += [j.max_length - margin, -(j.min_length + margin)]
@@ -246,12 +249,12 @@ class TuningProblem:
                               (neutral_l - (-g_parts[-1])) / (neutral_l - j.min_length)]
                 if self.config.check_rates and j.max_velocity is not None:
                     Ld = (L[:, 1:] - L[:, :-1]) / h
-                    g_parts.append(peak(ca.vertcat(ca.vec(Ld), -ca.vec(Ld)), s_len / h))
+                    g_parts.append(peak(ca.vertcat(ca.vec(Ld), -ca.vec(Ld)), SMOOTHING * j.max_velocity))
                     hi.append(j.max_velocity)
                     with_margin.append(False)
                 if self.config.check_rates and j.max_acceleration is not None and N > 2:
                     Ldd = (L[:, 2:] - 2 * L[:, 1:-1] + L[:, :-2]) / h**2
-                    g_parts.append(peak(ca.vertcat(ca.vec(Ldd), -ca.vec(Ldd)), s_len / h**2))
+                    g_parts.append(peak(ca.vertcat(ca.vec(Ldd), -ca.vec(Ldd)), SMOOTHING * j.max_acceleration))
                     hi.append(j.max_acceleration)
                     with_margin.append(False)
             else:
@@ -259,7 +262,10 @@ class TuningProblem:
                     lim = self.platform.axes.get(axis)
                     if lim is None:
                         continue
-                    tol, smooth = (0.0, s_rate * 10) if axis == "theta" else (margin, s_len)
+                    tol = 0.0 if axis == "theta" else margin
+                    room = min(abs(b) for b in (lim.min, lim.max) if b is not None) if (
+                        lim.min is not None or lim.max is not None) else 1.0
+                    smooth = SMOOTHING * room
                     if lim.max is not None:
                         g_parts.append(peak(Y[k, :], smooth))
                         hi.append(lim.max - tol)
@@ -272,11 +278,11 @@ class TuningProblem:
                         usage.append(g_parts[-1] / -lim.min)
                     if self.config.check_rates and lim.max_velocity is not None:
                         v = Y[5 if axis == "theta" else 3 + k, :]
-                        g_parts.append(peak(ca.horzcat(v, -v), smooth))
+                        g_parts.append(peak(ca.horzcat(v, -v), SMOOTHING * lim.max_velocity))
                         hi.append(lim.max_velocity)
                         with_margin.append(False)
             if st.tilt:
-                g_parts.append(peak(ca.horzcat(Y[6, :], -Y[6, :]), s_rate))
+                g_parts.append(peak(ca.horzcat(Y[6, :], -Y[6, :]), SMOOTHING * self.config.tilt_rate_limit))
                 hi.append(self.config.tilt_rate_limit)
                 with_margin.append(False)
                 tilt_rows.append(len(g_parts) - 1)
@@ -297,11 +303,11 @@ class TuningProblem:
         return out
 
     def upper_bounds(self, margin_m: float | None = None, tilt_scale: float = 1.0) -> np.ndarray:
-        """Upper bounds of the constraints with a margin [m] on the length limits and the tilt-rate
-        limit scaled by ``tilt_scale``."""
+        """Upper bounds of the constraints with a margin [m] on the length limits and the other
+        limits (tilt rate, pitch angle, velocities, accelerations) scaled by ``tilt_scale``."""
         m = self.margin_m if margin_m is None else margin_m
         ub = self.ubg - m * self._with_margin
-        return np.where(self._tilt, ub * tilt_scale, ub)
+        return np.where(self._with_margin, ub, ub * tilt_scale)
 
     def violation(self, x: Sequence[float], margin_m: float | None = None, tilt_scale: float = 1.0) -> float:
         """Largest constraint violation of the NLP at ``x`` (its own discretisation)."""
@@ -437,6 +443,7 @@ def tune(config: TuningConfig, modes: Sequence[tuple[Eigenmode, float]], platfor
     """
     say = progress or (lambda msg: None)
     settings = settings or SolverSettings()
+    _check_margin(platform, config.margin_m)
     margin = config.margin_m
     tilt_scale = 1.0
     t_solve = t_build = 0.0
@@ -470,7 +477,18 @@ def tune(config: TuningConfig, modes: Sequence[tuple[Eigenmode, float]], platfor
                 if ok:
                     results.append((rec.cost, k, x, rec))
             if not results:
-                _explain_failure(config, platform, [histories[i] for i in active], all_starts, margin)
+                # the least-moving set within the bounds is the most likely feasible start
+                least = least_motion(config)
+                x, rec = problem.solve([least[p] for p in problem.free], "least motion", margin_m=margin,
+                                       tilt_scale=tilt_scale)
+                t_solve += rec.solve_time_s
+                all_starts.append(rec)
+                say(f"start least motion: {rec.status}, {rec.iterations} iterations, cost {rec.cost:.5g}, "
+                    f"violation {rec.max_violation:.3g} ({rec.solve_time_s:.2f} s)")
+                if rec.status in _CONVERGED and rec.max_violation < 1e-6:
+                    results.append((rec.cost, 0, x, rec))
+            if not results:
+                _explain_failure(config, platform, [histories[i] for i in active], all_starts, config.margin_m)
             cost, _, x_best, rec = min(results, key=lambda r: (round(r[0], 12), r[1]))
             status, iters = rec.status, rec.iterations
         washout = Washout(name=name, structure=config.structure, params=problem.params(x_best),
@@ -496,17 +514,53 @@ def tune(config: TuningConfig, modes: Sequence[tuple[Eigenmode, float]], platfor
             say(f"the plain simulator found limits crossed along {', '.join(histories[i].name for i in new_tasks)}; "
                 "adding to the NLP")
             continue
-        if any(limited[histories[i].name] for i in failing):
+        length_failures = [i for i in failing if _shortfall(usage[histories[i].name]) > 0]
+        if len(length_failures) < len(failing):
+            # a tilt-rate, pitch or rate limit slipped between samples
             tilt_scale *= 0.97
-            say(f"the plain simulator's tilt-rate limiter engaged; tightening the NLP tilt-rate bound to "
-                f"{100 * tilt_scale:.0f} % of the limit")
-        if any(not usage[histories[i].name].feasible for i in failing):
-            worst = max(_shortfall(usage[histories[i].name]) for i in failing)
+            say(f"the plain simulator found a rate or angle limit crossed; tightening those NLP bounds to "
+                f"{100 * tilt_scale:.0f} % of the limits")
+        if length_failures:
+            worst = max(_shortfall(usage[histories[i].name]) for i in length_failures)
             margin += max(worst, 1e-3) + 1e-3
+            if margin >= _room(platform):
+                raise InfeasibleError(f"no washout set found keeps {platform.name} inside its limits (margin "
+                                      f"{config.margin_m:.3f} m) in the plain simulator: the limit is crossed between "
+                                      f"the optimiser's samples even with all {_room(platform):.3f} m of room held "
+                                      "back; use a smaller step_s, a larger platform or a gentler task")
             say(f"the plain simulator found a limit crossed ({worst * 1e3:.1f} mm); tightening the NLP margin to "
                 f"{margin * 1e3:.1f} mm")
     raise SolverError(f"the optimised set still crosses a limit in the plain simulator after {rnd} rounds "
-                      f"(NLP margin {margin:.3f} m)")
+                      f"(NLP margin {margin:.3f} m, other limits at {100 * tilt_scale:.0f} %)")
+
+
+def _room(platform) -> float:
+    """Smallest distance from neutral to a length limit [m] (jacks, or translational axes)."""
+    if isinstance(platform, HexapodPlatform):
+        j = platform.jacks
+        return float(min(j.max_length - platform.geometry.neutral_lengths().max(),
+                         platform.geometry.neutral_lengths().min() - j.min_length))
+    bounds = [abs(b) for axis in ("x", "z") if platform.axes.get(axis) is not None
+              for b in (platform.axes[axis].min, platform.axes[axis].max) if b is not None]
+    return min(bounds) if bounds else math.inf
+
+
+def _check_margin(platform, margin: float) -> None:
+    """The margin must leave room around the neutral pose on every limited axis or jack."""
+    if isinstance(platform, HexapodPlatform):
+        room = _room(platform)
+        if margin >= room:
+            raise InfeasibleError(f"a margin of {margin:.3f} m leaves no stroke on {platform.name}: its jacks have "
+                                  f"{room:.3f} m from neutral to the nearest limit")
+        return
+    for axis in ("x", "z"):
+        lim = platform.axes.get(axis)
+        if lim is None:
+            continue
+        for bound in (lim.min, lim.max):
+            if bound is not None and margin >= abs(bound):
+                raise InfeasibleError(f"a margin of {margin:.3f} m leaves no stroke on {platform.name}'s {axis} axis "
+                                      f"(limit {bound:g} m from neutral); lower margin_m in the tuning file")
 
 
 def _shortfall(u: WorkspaceUsage) -> float:
@@ -517,8 +571,12 @@ def _explain_failure(config, platform, histories, starts: list[StartRecord], mar
     infeasible = any(s.status in _INFEASIBLE or (s.status in _CONVERGED and s.max_violation >= 1e-6)
                      or s.max_violation > 1e-3 for s in starts)
     least = Washout("least-motion", config.structure, least_motion(config), config.tilt_rate_limit)
-    usage, _ = verify(least, platform, histories, margin)
+    usage, limited = verify(least, platform, histories, margin)
     bad = {k: u for k, u in usage.items() if not u.feasible}
+    if not bad and not any(limited.values()):
+        summary = "; ".join(f"{s.label}: {s.status}" for s in starts)
+        raise SolverError(f"IPOPT found no set within the limits although the least-motion set within the bounds "
+                          f"keeps {platform.name} inside them ({summary})")
     if bad or infeasible:
         if bad:
             task, u = max(bad.items(), key=lambda kv: kv[1].max_stroke_fraction)

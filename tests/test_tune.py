@@ -99,7 +99,7 @@ def test_infeasible_problem_is_explained(setup):
     config, _, histories, baselines, modes = setup
     tiny = BoxPlatform("tiny", {"x": AxisLimits(-0.002, 0.002), "z": AxisLimits(-0.002, 0.002),
                                 "theta": AxisLimits(-0.001, 0.001)})
-    with pytest.raises(InfeasibleError, match="no washout set within the tuning bounds keeps tiny inside its limits"):
+    with pytest.raises(InfeasibleError, match=r"no washout set .*keeps tiny inside its limits"):
         tune(replace(config, spread_starts=0, published_starts=False, margin_m=0.0), modes, tiny, histories[1:],
              baselines, SolverSettings(**config.solver))
 
@@ -154,11 +154,16 @@ def test_cli_infeasible_exit_code(tmp_path, capsys):
     from emdopt.cli import main
 
     plat = tmp_path / "tiny.yaml"
-    plat.write_text("name: tiny\nkind: box\naxes:\n  x: {min_m: -0.002, max_m: 0.002}\n  z: {min_m: -0.002, max_m: 0.002}\n"
-                    "  theta: {min_deg: -0.05, max_deg: 0.05}\n")
+    plat.write_text("name: tiny\nkind: box\naxes:\n  x: {min_m: -0.021, max_m: 0.021}\n  z: {min_m: -0.021, max_m: 0.021}\n"
+                    "  theta: {min_deg: -0.005, max_deg: 0.005}\n")
     code = main(["tune", "--platform", str(plat), "--task", "mode-excitation", "--quiet"])
     err = capsys.readouterr()[1]
     assert code == 2 and "no washout set within the tuning bounds keeps tiny" in err and err.count("\n") == 1
+    # a margin larger than the stroke is a problem of the inputs, said as such
+    plat.write_text("name: tiny\nkind: box\naxes:\n  x: {min_m: -0.002, max_m: 0.002}\n")
+    code = main(["tune", "--platform", str(plat), "--task", "mode-excitation", "--quiet"])
+    err = capsys.readouterr()[1]
+    assert code == 2 and "a margin of 0.020 m leaves no stroke on tiny's x axis" in err
 
 
 def test_task_exchange_matches_full_problem(model20, fastest_mode):
