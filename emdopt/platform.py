@@ -111,6 +111,13 @@ class WorkspaceUsage:
 
 
 def _stroke_fraction(value: np.ndarray, neutral: float, lo: float | None, hi: float | None) -> np.ndarray:
+    """Fraction of the room from neutral to the limit on the side the value is (inf where the
+    margin leaves no room)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return _fraction(value, neutral, lo, hi)
+
+
+def _fraction(value: np.ndarray, neutral: float, lo: float | None, hi: float | None) -> np.ndarray:
     frac = np.zeros_like(value)
     if hi is not None:
         up = value > neutral

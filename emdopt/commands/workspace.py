@@ -60,6 +60,10 @@ def run(args) -> int:
     from ..config import get_platform, get_task, get_washout
     from ..emd import eigenmodes, select_mode
 
+    if not 0 <= args.margin < 0.5:
+        from ..errors import ConfigError
+
+        raise ConfigError(f"--margin: expected a margin in [0, 0.5) m, found {args.margin:g}")
     _, model = load_model(args)
     washout = get_washout(args.washout)
     platform = get_platform(args.platform)
