@@ -146,3 +146,42 @@ def test_user_vehicle_file(tmp_path, vehicle_text):
     p.write_text(textwrap.dedent(text))
     v = load_vehicle(p)
     assert v.name == "my-heli" and v.scas is None
+
+
+TUNING_CASES = [
+    ("bounds-reversed", ("surge.gain: {min: 0.1, max: 1.0}", "surge.gain: {min: 1.0, max: 0.1}"), "parameters.surge.gain.max: must exceed min"),
+    ("gain-bound-range", ("heave.gain: {min: 0.1, max: 1.0}", "heave.gain: {min: 0.1, max: 3.0}"), "parameters.heave.gain.max: must be in (0, 2]"),
+    ("missing-parameter", ("  pitch.gain: {min: 0.1, max: 1.0}\n", ""), "parameters.pitch.gain: missing"),
+    ("unknown-parameter", ("  pitch.damping: {fixed: 1.0}", "  pitch.damping: {fixed: 1.0}\n  roll.gain: {fixed: 1.0}"), "parameters.roll.gain: unknown key"),
+    ("bad-weight", ("weights: {q: 1.0, fx: 0.1, fz: 1.0}", "weights: {q: -1.0, fx: 0.1, fz: 1.0}"), "weights.q: must be >= 0"),
+    ("bad-mode", ("  - {mode: fastest, weight: 1.0}", "  - {mode: slowest, weight: 1.0}"), "modes[1].mode: expected 'fastest' or a mode index"),
+    ("bad-hessian", ("hessian: exact", "hessian: newton"), "solver.hessian: expected 'exact' or 'limited-memory'"),
+    ("all-off", ("channels: {surge: true, heave: true, pitch: true}", "channels: {surge: false, heave: false, pitch: false}"), "every channel is switched off"),
+]
+
+
+@pytest.mark.parametrize("edit,message", [c[1:] for c in TUNING_CASES], ids=[c[0] for c in TUNING_CASES])
+def test_malformed_tuning(tmp_path, edit, message):
+    from emdopt.config import load_tuning, resolve
+
+    p = tmp_path / "t.yaml"
+    p.write_text(_edit(resolve("tuning", "default").read_text(), *edit))
+    with pytest.raises(ConfigError) as err:
+        load_tuning(p)
+    assert message in str(err.value) and str(p) in str(err.value) and "\n" not in str(err.value)
+
+
+def test_tuning_channels_switch_off():
+    from emdopt.config import load_tuning, resolve
+
+    import pathlib
+    import tempfile
+
+    text = resolve("tuning", "default").read_text().replace("channels: {surge: true, heave: true, pitch: true}",
+                                                            "channels: {surge: false, heave: true, pitch: true}")
+    with tempfile.TemporaryDirectory() as d:
+        p = pathlib.Path(d) / "t.yaml"
+        p.write_text(text)
+        cfg = load_tuning(p)
+    assert cfg.structure.surge_order == 0 and not cfg.structure.tilt
+    assert not any(k.startswith(("surge.", "tilt.")) for k in cfg.free)
