@@ -213,7 +213,7 @@ def _describe(v: Any) -> str:
     if isinstance(v, list):
         return "a list"
     if isinstance(v, str):
-        return f"text {v!r}"
+        return f"text {v if len(v) <= 40 else v[:37] + '...'!r}"
     return repr(v)
 
 
