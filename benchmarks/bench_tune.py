@@ -111,10 +111,12 @@ def main() -> None:
     print("Tuning problem: CH-47 20 kt fastest mode, SRS, 30 s accel-decel + 10 s mode excitation at 20 Hz "
           f"({problem.n_variables} variables, {problem.n_constraints} constraints; NLP built in "
           f"{problem.build_time_s:.2f} s), start: set emd-ch47")
-    print(f"{'method':<24}{'wall [s]':>10}{'objective':>12}{'max viol.':>11}{'evaluations':>13}{'vs best':>9}  status")
+    print(f"{'method':<24}{'wall [s]':>10}{'objective':>12}{'max viol.':>11}{'evaluations':>13}{'vs best':>9}"
+          f"{'best (0.1 %)':>14}  status")
     for name, r in results.items():
+        reached = r["max_violation"] < 1e-6 and r["objective"] <= best * 1.001
         print(f"{name:<24}{r['wall_s']:>10.3f}{r['objective']:>12.6f}{r['max_violation']:>11.2e}{r['evaluations']:>13}"
-              f"{100 * (r['objective'] / best - 1):>8.2f}%  {r['status']}")
+              f"{100 * (r['objective'] / best - 1):>8.2f}%{'reached' if reached else 'not reached':>14}  {r['status']}")
     ip = results["ipopt"]
     print(f"speed-up of IPOPT: {results['slsqp_fd']['wall_s'] / ip['wall_s']:.1f}x over SLSQP-FD, "
           f"{results['differential_evolution']['wall_s'] / ip['wall_s']:.1f}x over differential evolution")
