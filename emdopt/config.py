@@ -175,6 +175,17 @@ class Checker:
             self.fail(_join(prefix, key), f"expected true or false, found {_describe(v)}", self.line_of(m, key))
         return v
 
+    def vector(self, m: Mapping, key: str, prefix: str, length: int) -> np.ndarray:
+        """A list of ``length`` finite numbers (checked as a one-row matrix)."""
+        if isinstance(m.get(key), list) and not any(isinstance(v, list) for v in m[key]):
+            line = self.line_of(m, key) or 0
+            row = _Seq([m[key]])
+            row.line, row.lines = line, [line]
+            wrapped = _Map({key: row})
+            wrapped.line, wrapped.lines = line, {key: line}
+            m = wrapped
+        return self.matrix(m, key, prefix, (1, length))[0]
+
     def matrix(self, m: Mapping, key: str, prefix: str, shape: tuple[int | None, int | None] = (None, None)) -> np.ndarray:
         name = _join(prefix, key)
         if key not in m:
@@ -482,8 +493,7 @@ def load_platform(path: str | os.PathLike):
         geo = ck.mapping(doc["geometry"], "geometry", ck.line_of(doc, "geometry"))
         ref = np.zeros(3)
         if doc.get("reference_point_m") is not None:
-            ref = ck.matrix({"reference_point_m": [doc["reference_point_m"]]} if isinstance(doc["reference_point_m"], list)
-                            else doc, "reference_point_m", "", (1, 3))[0]
+            ref = ck.vector(doc, "reference_point_m", "", 3)
         if "upper_joints_m" in geo or "lower_joints_m" in geo:
             ck.keys(geo, "geometry", ["upper_joints_m", "lower_joints_m"])
             upper = ck.matrix(geo, "upper_joints_m", "geometry", (6, 3))
@@ -538,7 +548,7 @@ def load_platform(path: str | os.PathLike):
                 ck.fail(f"{pre}.{names[1]}", "must be > 0 (above neutral)", ck.line_of(ax, names[1]))
             acc = None
             if ax.get(names[3]) is not None:
-                a = ck.matrix({names[3]: [ax[names[3]]]} if isinstance(ax[names[3]], list) else ax, names[3], pre, (1, 2))[0]
+                a = ck.vector(ax, names[3], pre, 2)
                 if not a[0] < 0 < a[1]:
                     ck.fail(f"{pre}.{names[3]}", f"expected [min, max] with min < 0 < max, found {list(a)}", ck.line_of(ax, names[3]))
                 acc = (conv(a[0]), conv(a[1]))
