@@ -238,8 +238,7 @@ class TuningProblem:
             if legs is not None:
                 L = legs.map(N)(Y[0:3, :])
                 j = self.platform.jacks
-                s_len = SMOOTHING * float(min(j.max_length - geo.neutral_lengths().max(),
-                                              geo.neutral_lengths().min() - j.min_length))
+                s_len = SMOOTHING * _room(self.platform)
                 for i in range(6):
                     g_parts += [peak(L[i, :], s_len), peak(-L[i, :], s_len)]
                     hi += [j.max_length - margin, -(j.min_length + margin)]
@@ -360,6 +359,8 @@ class TuningResult:
     n_constraints: int
     rounds: int
     nlp_tasks: list[str] = field(default_factory=list)
+    motions: dict = field(default_factory=dict)
+    """The plain simulator's motion history of the set along each task (the verification)."""
 
     @property
     def feasible(self) -> bool:
@@ -374,13 +375,20 @@ class TuningResult:
 
 
 def verify(washout: Washout, platform, histories: Sequence[TaskHistory], margin_m: float) -> tuple[dict, dict]:
-    """Re-check a set with the plain time simulator (rate limiter on, the tasks' own step)."""
-    usage, limited = {}, {}
+    """Re-check a set with the plain time simulator (rate limiter on, the tasks' own step):
+    workspace use and whether the tilt-rate limiter engaged, per task."""
+    usage, limited, _ = _simulate_all(washout, platform, histories, margin_m)
+    return usage, limited
+
+
+def _simulate_all(washout: Washout, platform, histories: Sequence[TaskHistory], margin_m: float):
+    usage, limited, motions = {}, {}, {}
     for h in histories:
         m = simulate_washout(washout, h)
         usage[h.name] = workspace_usage(platform, m.pose, margin_m=margin_m)
         limited[h.name] = m.tilt_rate_limited
-    return usage, limited
+        motions[h.name] = m
+    return usage, limited, motions
 
 
 def start_points(config: TuningConfig, baselines: Mapping[str, Washout]) -> list[tuple[str, np.ndarray]]:
@@ -494,13 +502,13 @@ def tune(config: TuningConfig, modes: Sequence[tuple[Eigenmode, float]], platfor
         washout = Washout(name=name, structure=config.structure, params=problem.params(x_best),
                           tilt_rate_limit=config.tilt_rate_limit,
                           description=f"EMD-optimised set ({config.name} tuning, platform {platform.name})")
-        usage, limited = verify(washout, platform, histories, config.margin_m)
+        usage, limited, motions = _simulate_all(washout, platform, histories, config.margin_m)
         failing = [i for i, h in enumerate(histories) if not usage[h.name].feasible or limited[h.name]]
 
         def result() -> TuningResult:
             return TuningResult(washout, emd_cost(washout, modes, config.weights), status, iters, t_solve, t_build,
                                 all_starts, usage, limited, margin, problem.n_variables, problem.n_constraints, rnd,
-                                [histories[i].name for i in active])
+                                [histories[i].name for i in active], motions)
 
         if not failing:
             say(f"verified by the plain simulator: within limits on every task (round {rnd})")

@@ -135,8 +135,6 @@ def _write_outputs(out, doc, result, sets, mode, platform, histories, comment) -
     from .._io import save_figure, write_json, write_text
     from ..config import washout_to_yaml
     from ..emd import distortion
-    from ..motion import simulate_washout
-    from ..platform import workspace_usage
     from ..workspace_plot import plot_workspace
 
     out.mkdir(parents=True, exist_ok=True)
@@ -152,10 +150,8 @@ def _write_outputs(out, doc, result, sets, mode, platform, histories, comment) -
     except ImportError:
         pass
     for h in histories:
-        m = simulate_washout(result.washout, h)
-        u = workspace_usage(platform, m.pose, margin_m=doc["margin_m"])
         name = f"workspace_{h.name}.png"
-        save_figure(plot_workspace(m, u, platform.name), out / name)
+        save_figure(plot_workspace(result.motions[h.name], result.verification[h.name], platform.name), out / name)
         files.append(name)
     doc_files = dict(doc, files=files + ["tune.json"])
     write_json(out / "tune.json", json_ready(doc_files))
