@@ -30,8 +30,10 @@ from ._complex import Cx
 from .emd import Eigenmode, distortion, distortion_ratios
 from .errors import InfeasibleError, SolverError
 from .motion import simulate_washout
+from .peaks import SIGNALS, NumericPeaks, describe, difference
 from .platform import HexapodPlatform, WorkspaceUsage, workspace_usage
 from .tasks import TaskHistory
+from .sensitivity import WashoutSensitivity, discrete
 from .washout import CUES, OUTPUTS, PARAMETERS, Washout, WashoutStructure, state_space
 
 _CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
@@ -119,19 +121,35 @@ def emd_cost(washout: Washout, modes: Sequence[tuple[Eigenmode, float]], weights
     return total
 
 
-def _discrete(A: Any, B: Any, h: float, terms: int = 10) -> tuple[Any, Any]:
-    """Zero-order-hold discretisation by the truncated exponential series (symbolic-friendly).
+class _Callback(ca.Callback):
+    """A CasADi function evaluated in Python (dense inputs and outputs)."""
 
-    ``Phi = sum_k (hA)^k / k!``, ``Gamma = sum_k (hA)^k / (k+1)! h B``; with ``|hA| < 0.5`` ten
-    terms are exact to about 1e-10."""
-    n = A.shape[0]
-    term = ca.SX.eye(n) if isinstance(A, ca.SX) else np.eye(n)
-    Phi, S = term, term
-    for k in range(1, terms + 1):
-        term = (h / k) * (term @ A)
-        Phi = Phi + term
-        S = S + term / (k + 1)
-    return Phi, (h * S) @ B
+    def __init__(self, name: str, fn: Callable, inputs: Sequence[ca.Sparsity], outputs: Sequence[ca.Sparsity],
+                 jacobian: "_Callback | None" = None) -> None:
+        ca.Callback.__init__(self)
+        self._fn, self._in, self._out, self._jac = fn, list(inputs), list(outputs), jacobian
+        self.construct(name, {"enable_fd": False})
+
+    def get_n_in(self) -> int:
+        return len(self._in)
+
+    def get_n_out(self) -> int:
+        return len(self._out)
+
+    def get_sparsity_in(self, i: int) -> ca.Sparsity:
+        return self._in[i]
+
+    def get_sparsity_out(self, i: int) -> ca.Sparsity:
+        return self._out[i]
+
+    def eval(self, args):
+        return self._fn(*[np.asarray(a.full() if hasattr(a, "full") else a, dtype=float) for a in args])
+
+    def has_jacobian(self) -> bool:
+        return self._jac is not None
+
+    def get_jacobian(self, name, inames, onames, opts):
+        return self._jac
 
 
 @dataclass
@@ -157,18 +175,27 @@ class TuningProblem:
     settings : SolverSettings
     margin_m : float, optional
         Margin on the length limits inside the NLP [m] (default: the config's).
+    formulation : {"numeric", "symbolic"}
+        How the workspace constraints and their exact derivatives are computed: ``numeric``
+        (default) by the sensitivity recursions of :mod:`emdopt.sensitivity`, evaluated with FFT
+        convolutions and handed to IPOPT as CasADi callbacks; ``symbolic`` as one CasADi
+        expression over every sample, differentiated by CasADi (slow to build and to evaluate
+        on long tasks; kept as the reference the numeric one is checked against).
     """
 
     def __init__(self, config: TuningConfig, modes: Sequence[tuple[Eigenmode, float]], platform,
                  histories: Sequence[TaskHistory], settings: SolverSettings | None = None,
-                 margin_m: float | None = None) -> None:
+                 margin_m: float | None = None, formulation: str = "numeric") -> None:
         t0 = time.perf_counter()
+        if formulation not in ("numeric", "symbolic"):
+            raise ValueError(f"formulation must be 'numeric' or 'symbolic', not {formulation!r}")
         self.config = config
         self.modes = list(modes)
         self.platform = platform
         self.histories = list(histories)
         self.settings = settings or SolverSettings()
         self.margin_m = config.margin_m if margin_m is None else margin_m
+        self.formulation = formulation
         self.free = config.free
         self.lbx = np.array([config.bounds[p][0] for p in self.free])
         self.ubx = np.array([config.bounds[p][1] for p in self.free])
@@ -179,120 +206,116 @@ class TuningProblem:
         for mode, w in self.modes:
             r = distortion_ratios(config.structure, params, Cx.of(mode.eigenvalue), list(mode.perceived))
             cost = cost + w * cost_terms(r, config.weights)
+        cost = ca.SX(cost)
         self.cost_function = ca.Function("cost", [P], [cost])
+        inputs = [self._task_inputs(h) for h in self.histories]
+        has_states = state_space(config.structure, params).A.shape[0] > 0
+        self.peaks = describe(config.structure, platform, len(inputs), config.check_rates, config.tilt_rate_limit,
+                              SMOOTHING, _room(platform)) if has_states else []
+        self.n_constraints = len(self.peaks)
+        self.ubg = np.array([pk.upper for pk in self.peaks], dtype=float)
+        self.lbg = np.full(self.ubg.shape, -np.inf)
+        self._with_margin = np.array([pk.with_margin for pk in self.peaks], dtype=bool)
+        self._tilt = np.array([pk.tilt for pk in self.peaks], dtype=bool)
         # Tie-break: the EMD cost alone is flat along families of sets (e.g. heave filters with the
         # same H(lambda)); a tiny weight on the mean workspace use picks the one that moves least.
-        # the NLP is formulated in MX so that each task simulation stays one compact map
-        g, self.lbg, self.ubg = self._constraints(P, params, None)
-        self.n_constraints = int(g.numel())
-        self.g_function = ca.Function("g", [P], [g])
+        used = [pk.usage for pk in self.peaks if pk.usage is not None]
+        self._tie = np.array([TIE_BREAK * pk.usage[0] / len(used) if pk.usage else 0.0 for pk in self.peaks])
+        self._tie0 = TIE_BREAK * sum(b for _, b in used) / len(used) if used else 0.0
         self.solver = None
-        if self.free:
-            tie = TIE_BREAK * ca.sum1(self._usage) / max(1, self._usage.numel())
-            nlp = {"x": P, "f": cost + tie, "g": g}
-            self.solver = ca.nlpsol("tune", "ipopt", nlp, self.settings.ipopt_options())
+        self._callbacks: list = []
+        if formulation == "symbolic" or not self.peaks:
+            g = self._symbolic(P, params, inputs)
+            self.g_function = ca.Function("g", [P], [g])
+            if self.free:
+                nlp = {"x": P, "f": cost + ca.dot(ca.DM(self._tie), g) + self._tie0 if self.peaks else cost, "g": g}
+                self.solver = ca.nlpsol("tune", "ipopt", nlp, self.settings.ipopt_options())
+        else:
+            sens = WashoutSensitivity(config.structure, params, P, config.step_s, SIGNALS)
+            self.numeric = NumericPeaks(sens, inputs, self.peaks, platform, config.step_s)
+            self.g_function = self.numeric.values
+            if self.free:
+                self.solver = self._numeric_solver(P, cost)
         self.build_time_s = time.perf_counter() - t0
 
     @property
     def n_variables(self) -> int:
         return len(self.free)
 
-    def _constraints(self, P: ca.SX, params: Mapping[str, Any], X: ca.MX):
-        """Workspace and tilt-rate constraints along every task.
+    def _numeric_solver(self, P: ca.SX, cost: ca.SX):
+        """IPOPT on the numeric constraints: the cost is CasADi's, the constraints, their Jacobian
+        and their part of the Lagrangian's Hessian come from :class:`NumericPeaks`."""
+        n, m = len(self.free), self.n_constraints
+        d = ca.Sparsity.dense
+        num, tie, tie0 = self.numeric, self._tie, self._tie0
+        grad_cost = ca.Function("grad_cost", [P], [cost, ca.gradient(cost, P)])
+        hess_cost = ca.Function("hess_cost", [P], [ca.hessian(cost, P)[0]])
+        vec = lambda a: np.asarray(a, dtype=float).ravel()
+        jac = _Callback("peaks_jac", lambda x, g: [num.jacobian(vec(x))[1]], [d(n, 1), d(m, 1)], [d(m, n)])
+        G = _Callback("peaks", lambda x: [num.values(vec(x))], [d(n, 1)], [d(m, 1)], jacobian=jac)
+
+        def jac_g(x, p):
+            g, J = num.jacobian(vec(x))
+            return [g, J]
+
+        def grad_f(x, p):
+            x = vec(x)
+            g, J = num.jacobian(x)
+            f, gc = grad_cost(x)
+            return [float(f) + float(tie @ g) + tie0, vec(gc) + J.T @ tie]
+
+        def hess_lag(x, p, lam_f, lam_g):
+            x, sigma = vec(x), float(vec(lam_f)[0])
+            H = sigma * np.asarray(hess_cost(x).full()) + num.hessian(x, vec(lam_g) + sigma * tie)
+            return [ca.triu(ca.DM(0.5 * (H + H.T)))]
+
+        JG = _Callback("nlp_jac_g", jac_g, [d(n, 1), d(0, 1)], [d(m, 1), d(m, n)])
+        GF = _Callback("nlp_grad_f", grad_f, [d(n, 1), d(0, 1)], [d(1, 1), d(n, 1)])
+        HL = _Callback("nlp_hess_l", hess_lag, [d(n, 1), d(0, 1), d(1, 1), d(m, 1)], [ca.Sparsity.upper(n)])
+        self._callbacks = [jac, G, JG, GF, HL]
+        x = ca.MX.sym("p", n)
+        gx = G(x)
+        f = ca.Function("cost", [P], [cost])(x) + ca.dot(ca.DM(tie), gx) + tie0
+        opts = dict(self.settings.ipopt_options())
+        opts.update({"jac_g": JG, "grad_f": GF, "hess_lag": HL})
+        return ca.nlpsol("tune", "ipopt", {"x": x, "f": f, "g": gx}, opts)
+
+    def _symbolic(self, P: ca.SX, params: Mapping[str, Any], inputs: Sequence[np.ndarray]) -> ca.SX:
+        """The constraints as one CasADi expression over every sample of every task.
 
         The washout is simulated over all samples of a task; each limit is then enforced on a
         smooth upper bound of its peak over time, ``max_k g_k <= s log sum_k exp(g_k / s)``, with
-        smoothing ``s`` of :data:`SMOOTHING` of the room to the limit: a handful of constraints instead of one per
-        sample and leg, always on the safe side of the true peak.
+        smoothing ``s`` of :data:`SMOOTHING` of the room to the limit: a handful of constraints
+        instead of one per sample and leg, always on the safe side of the true peak.
         """
-        st = self.config.structure
-        ss = state_space(st, params)
+        if not self.peaks:
+            return ca.SX(0, 1)
+        ss = state_space(self.config.structure, params)
         n = ss.A.shape[0]
-        if n == 0:
-            return ca.SX(0, 1), np.zeros(0), np.zeros(0)
-        names = ("x_s", "z_s", "theta_s", "xd_s", "zd_s", "q_s", "q_tc")
-        rows = [OUTPUTS.index(nm) for nm in names]
+        rows = [OUTPUTS.index(nm) for nm in SIGNALS]
         h = self.config.step_s
         # numeric when every parameter is fixed: casadi matrices either way
-        Phi, Gam = _discrete(ca.SX(ss.A), ca.SX(ss.B), h)
+        Phi, Gam = discrete(ca.SX(ss.A), ca.SX(ss.B), h)
         C, D = ca.SX(ss.C)[rows, :], ca.SX(ss.D)[rows, :]
         xk, uk = ca.SX.sym("x", n), ca.SX.sym("u", 3)
         Pm, Gm = ca.SX.sym("Phi", Phi.sparsity()), ca.SX.sym("Gam", Gam.sparsity())
         step = ca.Function("step", [xk, uk, Pm, Gm], [Pm @ xk + Gm @ uk])
-        margin = 0.0  # applied through the bounds at solve time (see ubg)
-        g_parts, hi, with_margin, usage, tilt_rows = [], [], [], [], []
-
-        def peak(v, smooth):  # smooth upper bound of max(v) over a row vector
-            return smooth * ca.logsumexp(ca.vec(v) / smooth)
-
         legs = None
         if isinstance(self.platform, HexapodPlatform):
             geo = self.platform.geometry
             q3 = ca.SX.sym("pose", 3)
             legs = ca.Function("legs", [q3], [ca.vertcat(*geo.leg_lengths(q3[0], q3[1], q3[2], ca.cos, ca.sin, ca.sqrt))])
-        for hist in self.histories:
-            U = self._task_inputs(hist)
+        signals = []
+        for U in inputs:
             N = U.shape[0]
             states = ca.horzcat(ca.SX.zeros(n, 1), step.mapaccum("sim", N - 1)(ca.SX.zeros(n, 1), ca.DM(U[:-1].T), Phi, Gam))
             Y = C @ states + D @ ca.DM(U.T)
-            if legs is not None:
-                L = legs.map(N)(Y[0:3, :])
-                j = self.platform.jacks
-                s_len = SMOOTHING * _room(self.platform)
-                for i in range(6):
-                    g_parts += [peak(L[i, :], s_len), peak(-L[i, :], s_len)]
-                    hi += [j.max_length - margin, -(j.min_length + margin)]
-                    with_margin += [True, True]
-                    neutral_l = float(geo.neutral_lengths()[i])
-                    usage += [(g_parts[-2] - neutral_l) / (j.max_length - neutral_l),
-                              (neutral_l - (-g_parts[-1])) / (neutral_l - j.min_length)]
-                if self.config.check_rates and j.max_velocity is not None:
-                    Ld = (L[:, 1:] - L[:, :-1]) / h
-                    g_parts.append(peak(ca.vertcat(ca.vec(Ld), -ca.vec(Ld)), SMOOTHING * j.max_velocity))
-                    hi.append(j.max_velocity)
-                    with_margin.append(False)
-                if self.config.check_rates and j.max_acceleration is not None and N > 2:
-                    Ldd = (L[:, 2:] - 2 * L[:, 1:-1] + L[:, :-2]) / h**2
-                    g_parts.append(peak(ca.vertcat(ca.vec(Ldd), -ca.vec(Ldd)), SMOOTHING * j.max_acceleration))
-                    hi.append(j.max_acceleration)
-                    with_margin.append(False)
-            else:
-                for k, axis in enumerate(("x", "z", "theta")):
-                    lim = self.platform.axes.get(axis)
-                    if lim is None:
-                        continue
-                    tol = 0.0 if axis == "theta" else margin
-                    room = min(abs(b) for b in (lim.min, lim.max) if b is not None) if (
-                        lim.min is not None or lim.max is not None) else 1.0
-                    smooth = SMOOTHING * room
-                    if lim.max is not None:
-                        g_parts.append(peak(Y[k, :], smooth))
-                        hi.append(lim.max - tol)
-                        with_margin.append(axis != "theta")
-                        usage.append(g_parts[-1] / lim.max)
-                    if lim.min is not None:
-                        g_parts.append(peak(-Y[k, :], smooth))
-                        hi.append(-(lim.min + tol))
-                        with_margin.append(axis != "theta")
-                        usage.append(g_parts[-1] / -lim.min)
-                    if self.config.check_rates and lim.max_velocity is not None:
-                        v = Y[5 if axis == "theta" else 3 + k, :]
-                        g_parts.append(peak(ca.horzcat(v, -v), SMOOTHING * lim.max_velocity))
-                        hi.append(lim.max_velocity)
-                        with_margin.append(False)
-            if st.tilt:
-                g_parts.append(peak(ca.horzcat(Y[6, :], -Y[6, :]), SMOOTHING * self.config.tilt_rate_limit))
-                hi.append(self.config.tilt_rate_limit)
-                with_margin.append(False)
-                tilt_rows.append(len(g_parts) - 1)
-        self._with_margin = np.array(with_margin, dtype=bool)
-        self._tilt = np.zeros(len(g_parts), dtype=bool)
-        self._tilt[tilt_rows] = True
-        self._usage = ca.vertcat(*usage) if usage else ca.SX(0, 1)
-        if not g_parts:
-            return ca.SX(0, 1), np.zeros(0), np.zeros(0)
-        hi = np.array(hi, dtype=float)
-        return ca.vertcat(*g_parts), np.full(hi.shape, -np.inf), hi
+            signals.append(ca.vertcat(Y, legs.map(N)(Y[0:3, :])) if legs is not None else Y)
+        g = []
+        for pk in self.peaks:
+            V = ca.vertcat(*[sg * difference(signals[pk.task][b, :].T, pk.diff, h) for b, sg in pk.terms])
+            g.append(pk.smooth * ca.logsumexp(V / pk.smooth))
+        return ca.vertcat(*g)
 
     # -- evaluation and solution ------------------------------------------------------------------
 
@@ -312,7 +335,7 @@ class TuningProblem:
         """Largest constraint violation of the NLP at ``x`` (its own discretisation)."""
         if self.n_constraints == 0:
             return 0.0
-        g = np.array(self.g_function(np.asarray(x, dtype=float))).ravel()
+        g = np.array(self.g_function(np.asarray(x, dtype=float)), dtype=float).ravel()
         return float(max(0.0, np.max(g - self.upper_bounds(margin_m, tilt_scale))))
 
     def cost(self, x: Sequence[float]) -> float:
