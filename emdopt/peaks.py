@@ -104,18 +104,29 @@ def difference_adjoint(w: np.ndarray, order: int, h: float, N: int) -> np.ndarra
     return out
 
 
-def leg_derivatives(geometry, x: np.ndarray, z: np.ndarray, theta: np.ndarray):
-    """Leg lengths (N x 6) with their gradients (N x 6 x 3) and Hessians (N x 6 x 3 x 3) with
-    respect to the pose (x, z, theta) of the reference point: the inverse kinematics of
-    :meth:`emdopt.hexapod.HexapodGeometry.leg_lengths`, differentiated by hand."""
+def _leg_vectors(geometry, x: np.ndarray, z: np.ndarray, theta: np.ndarray):
     c, s = np.cos(theta)[:, None], np.sin(theta)[:, None]
     r = geometry.reference_point
     a = geometry.upper[:, 0] - r[0]  # upper point relative to the reference point
     b = geometry.upper[:, 2] - r[2]
     qx, qz = c * a + s * b, -s * a + c * b  # rotated: d qx/d theta = qz, d qz/d theta = -qx
     lx = x[:, None] + qx + (r[0] - geometry.lower[:, 0])
-    ly = np.broadcast_to(geometry.upper[:, 1] - geometry.lower[:, 1], lx.shape)
+    ly = geometry.upper[:, 1] - geometry.lower[:, 1]
     lz = z[:, None] + qz + (r[2] - geometry.lower[:, 2])
+    return lx, ly, lz, qx, qz
+
+
+def leg_lengths(geometry, x: np.ndarray, z: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """Leg lengths (N x 6) for poses (x, z, theta): the inverse kinematics of
+    :meth:`emdopt.hexapod.HexapodGeometry.leg_lengths`, vectorised over the legs."""
+    lx, ly, lz, _, _ = _leg_vectors(geometry, x, z, theta)
+    return np.sqrt(lx * lx + ly * ly + lz * lz)
+
+
+def leg_derivatives(geometry, x: np.ndarray, z: np.ndarray, theta: np.ndarray):
+    """Leg lengths (N x 6) with their gradients (N x 6 x 3) and Hessians (N x 6 x 3 x 3) with
+    respect to the pose (x, z, theta) of the reference point, differentiated by hand."""
+    lx, ly, lz, qx, qz = _leg_vectors(geometry, x, z, theta)
     L = np.sqrt(lx * lx + ly * ly + lz * lz)
     N = L.shape[0]
     gx = np.zeros((N, 6, 3))
@@ -123,15 +134,30 @@ def leg_derivatives(geometry, x: np.ndarray, z: np.ndarray, theta: np.ndarray):
     gx[:, :, 0], gx[:, :, 2] = 1.0, qz
     gz[:, :, 1], gz[:, :, 2] = 1.0, -qx
     grad = (lx[..., None] * gx + lz[..., None] * gz) / L[..., None]
-    hess = (np.einsum("nli,nlj->nlij", gx, gx) + np.einsum("nli,nlj->nlij", gz, gz)
-            - np.einsum("nli,nlj->nlij", grad, grad) * L[..., None, None])
+    hess = (gx[..., :, None] * gx[..., None, :] + gz[..., :, None] * gz[..., None, :]
+            - grad[..., :, None] * grad[..., None, :])
     hess[:, :, 2, 2] += -lx * qx - lz * qz
     hess /= L[..., None, None]
     return L, grad, hess
 
 
+@dataclass
+class _Group:
+    """The constraints of one task with one difference order, vectorised: each column is one
+    term (signal, sign) of one row; ``starts`` are the rows' first columns."""
+
+    task: int
+    diff: int
+    rows: np.ndarray
+    cols: np.ndarray  # signal index per column
+    signs: np.ndarray
+    row_of: np.ndarray  # row (position in rows) per column
+    starts: np.ndarray
+    smooth: np.ndarray  # per row
+
+
 class NumericPeaks:
-    """Values, Jacobian and Lagrangian Hessians of the peak constraints, at C speed.
+    """Values, Jacobian and Lagrangian Hessians of the peak constraints, vectorised.
 
     Parameters
     ----------
@@ -152,8 +178,25 @@ class NumericPeaks:
         self.tasks = [TaskInput(U) for U in inputs]
         self.peaks = list(peaks)
         self.geometry = platform.geometry if isinstance(platform, HexapodPlatform) else None
+        self.n_signals = N_OUT + (6 if self.geometry is not None else 0)
         self.h = step
         self.p = sensitivity.p
+        self.groups = []
+        for t in range(len(self.tasks)):
+            for d in (0, 1, 2):
+                rows = [n for n, pk in enumerate(self.peaks) if pk.task == t and pk.diff == d]
+                if not rows:
+                    continue
+                cols, signs, row_of, starts = [], [], [], []
+                for k, n in enumerate(rows):
+                    starts.append(len(cols))
+                    for b, sg in self.peaks[n].terms:
+                        cols.append(b)
+                        signs.append(sg)
+                        row_of.append(k)
+                self.groups.append(_Group(t, d, np.array(rows), np.array(cols), np.array(signs, dtype=float),
+                                          np.array(row_of), np.array(starts),
+                                          np.array([self.peaks[n].smooth for n in rows])))
         self._key: bytes | None = None
         self._order = -1
         self.evaluations = 0
@@ -165,39 +208,36 @@ class NumericPeaks:
         self.evaluations += 1
         order = 2 if order >= 1 else 0  # the Hessian nearly always follows the Jacobian at a point
         res = self.sens.evaluate(theta, self.tasks, order)
-        self._res = res
-        self._legs = []
         for r in res:
-            if self.geometry is not None:
-                L, JL, HL = leg_derivatives(self.geometry, r.Y[:, 0], r.Y[:, 1], r.Y[:, 2])
-                S = np.concatenate([r.Y, L], axis=1)
-                if order:
-                    dL = np.einsum("klj,kjp->klp", JL, r.dY[:, 0:3, :])
-                    dS = np.concatenate([r.dY, dL], axis=1)
-                else:
-                    dS = None
-                self._legs.append((JL, HL))
+            Y = r.Y
+            if self.geometry is None:
+                r.S, r.dS, r.legs = Y, r.dY, None
+            elif not order:
+                r.S = np.concatenate([Y, leg_lengths(self.geometry, Y[:, 0], Y[:, 1], Y[:, 2])], axis=1)
             else:
-                S, dS = r.Y, r.dY
-                self._legs.append(None)
-            r.S, r.dS = S, dS
+                L, JL, HL = leg_derivatives(self.geometry, Y[:, 0], Y[:, 1], Y[:, 2])
+                r.S = np.concatenate([Y, L], axis=1)
+                r.dS = np.concatenate([r.dY, np.matmul(JL, r.dY[:, 0:3, :])], axis=1)
+                r.legs = (JL, HL)
         g = np.empty(len(self.peaks))
         J = np.zeros((len(self.peaks), self.p)) if order else None
-        self._pi, self._dV = [], []
-        for n, pk in enumerate(self.peaks):
-            r = res[pk.task]
-            V = np.stack([sg * difference(r.S[:, b], pk.diff, self.h) for b, sg in pk.terms])  # (T, K)
-            top = V.max()
-            e = np.exp((V - top) / pk.smooth)
-            tot = e.sum()
-            g[n] = top + pk.smooth * math.log(tot)
+        self._pi = []
+        for gr in self.groups:
+            r = res[gr.task]
+            V = difference(r.S[:, gr.cols] * gr.signs, gr.diff, self.h)  # (K, columns)
+            top = np.maximum.reduceat(V.max(axis=0), gr.starts)
+            sm = gr.smooth[gr.row_of]
+            e = np.exp((V - top[gr.row_of]) / sm)
+            tot = np.add.reduceat(e.sum(axis=0), gr.starts)
+            g[gr.rows] = top + gr.smooth * np.log(tot)
             if order:
-                pi = e / tot
-                dV = np.stack([sg * difference(r.dS[:, b, :], pk.diff, self.h) for b, sg in pk.terms])  # (T, K, p)
-                J[n] = np.tensordot(pi, dV, ([0, 1], [0, 1]))
+                pi = e / tot[gr.row_of]  # softmax weights of each row over its samples and terms
+                # gradient: sum_k pi_k dV_k = sum_k (D^T pi)_k sign dS_k
+                w = difference_adjoint(pi, gr.diff, self.h, r.S.shape[0]) * gr.signs
+                Jc = np.einsum("kc,kcp->cp", w, r.dS[:, gr.cols, :])
+                J[gr.rows] = np.add.reduceat(Jc, gr.starts, axis=0)
                 self._pi.append(pi)
-                self._dV.append(dV)
-        self._g, self._J = g, J
+        self._res, self._g, self._J = res, g, J
         self._key, self._order = key, order
 
     def values(self, theta: np.ndarray) -> np.ndarray:
@@ -211,28 +251,33 @@ class NumericPeaks:
     def hessian(self, theta: np.ndarray, mu: np.ndarray) -> np.ndarray:
         """``sum_n mu_n d2 g_n / dtheta^2`` (parameters x parameters)."""
         self._evaluate(theta, 2)
+        mu = np.asarray(mu, dtype=float)
         H = np.zeros((self.p, self.p))
-        weights = [np.zeros_like(r.S) for r in self._res]
-        for n, pk in enumerate(self.peaks):
-            if mu[n] == 0.0:
+        weights = [np.zeros((r.N, self.n_signals)) for r in self._res]
+        for gr, pi in zip(self.groups, self._pi):
+            m = mu[gr.rows]
+            if not np.any(m):
                 continue
-            r = self._res[pk.task]
-            pi, dV = self._pi[n], self._dV[n]
-            # curvature of the log-sum-exp: (sum pi dV dV^T - grad grad^T) / s
-            wdV = dV * pi[..., None]
-            H += (mu[n] / pk.smooth) * (np.tensordot(wdV, dV, ([0, 1], [0, 1])) - np.outer(self._J[n], self._J[n]))
-            # weights on the signals' own second derivatives
-            for (b, sg), pt in zip(pk.terms, pi):
-                weights[pk.task][:, b] += mu[n] * sg * difference_adjoint(pt, pk.diff, self.h, r.S.shape[0])
-        for r, w, legs in zip(self._res, weights, self._legs):
+            r = self._res[gr.task]
+            # curvature of the log-sum-exp: (sum pi dV dV^T - grad grad^T) / s, row by row
+            dV = difference(r.dS[:, gr.cols, :] * gr.signs[None, :, None], gr.diff, self.h)  # (K, columns, p)
+            c = (m / gr.smooth)[gr.row_of]
+            flat = dV.reshape(-1, self.p)
+            H += flat.T @ (flat * (pi * c).reshape(-1, 1))
+            Jr = self._J[gr.rows]
+            H -= Jr.T @ (Jr * (m / gr.smooth)[:, None])
+            # weights on the signals' own second derivatives, through the difference's transpose
+            w = difference_adjoint(pi, gr.diff, self.h, r.N) * (gr.signs * m[gr.row_of])
+            np.add.at(weights[gr.task].T, gr.cols, w.T)
+        for r, w in zip(self._res, weights):
             wY = w[:, :N_OUT].copy()
-            if legs is not None:
-                JL, HL = legs
+            if r.legs is not None:
+                JL, HL = r.legs
                 wL = w[:, N_OUT:]
                 wY[:, 0:3] += np.einsum("kl,klj->kj", wL, JL)
                 M = np.einsum("kl,klij->kij", wL, HL)  # (N, 3, 3)
                 dYp = r.dY[:, 0:3, :]
-                H += np.einsum("kip,kiq->pq", dYp, np.matmul(M, dYp))
+                H += np.tensordot(dYp, np.matmul(M, dYp), ([0, 1], [0, 1]))
             if np.any(wY):
                 H += r.contract(wY)
         return H

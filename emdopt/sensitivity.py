@@ -13,11 +13,11 @@ computed exactly, but numerically:
   as the symbolic formulation), their first and second parameter derivatives and those of the
   output matrix come from a small CasADi function of the parameters (a few hundred nodes);
 - the chain's states obey ``x' = Phi x + Gamma u`` and their forward sensitivities
-  ``S_i' = Phi S_i + (Phi_i x + Gamma_i u)``: each is the state-transition kernel ``Phi^k`` (built
-  by repeated doubling) convolved with a known forcing, done by FFT, so that no Python loop runs
-  over the samples;
+  ``S_i' = Phi S_i + (Phi_i x + Gamma_i u)``: linear recursions with a known forcing, run in the
+  coordinates of the complex Schur form of ``Phi`` (triangular), one first-order recursion per
+  state by ``scipy.signal.lfilter``, so that no Python loop runs over the samples;
 - second derivatives are only ever needed contracted with weights (the Hessian of the
-  Lagrangian), so they come from one adjoint (a backward convolution with ``Phi^T``) and the
+  Lagrangian), so they come from one adjoint (the same recursion backwards, with ``Phi^T``) and the
   forcing of the second-order sensitivities, ``Phi_i S_l + Phi_l S_i + Phi_il x + Gamma_il u``,
   without forming a second-order trajectory.
 
@@ -32,7 +32,8 @@ from typing import Any, Mapping, Sequence
 
 import casadi as ca
 import numpy as np
-from scipy import fft as sfft
+from scipy.linalg import schur
+from scipy.signal import lfilter
 
 from .washout import OUTPUTS, WashoutStructure, state_space
 
@@ -79,47 +80,43 @@ class _Chain:
     params: list[int]  # indices into the free parameters
 
 
-def impulse_response(A: np.ndarray, B: np.ndarray, K: int) -> np.ndarray:
-    """``H[k] = A^k B`` for ``k = 0 .. K-1`` by repeated doubling (``log2 K`` matrix products)."""
-    H = np.empty((max(K, 0),) + B.shape)
-    if K <= 0:
-        return H
-    H[0] = B
-    P, k = A, 1
-    while k < K:
-        take = min(k, K - k)
-        H[k:k + take] = P @ H[:take]
-        k += take
-        if k < K:
-            P = P @ P
-    return H
-
-
 class TaskInput:
-    """A task's washout input (samples x inputs), with its spectrum cached for the convolutions."""
+    """A task's washout input (samples x inputs)."""
 
     def __init__(self, U: np.ndarray) -> None:
         self.U = np.asarray(U, dtype=float)
         self.N = self.U.shape[0]
-        self.nfft = 0
-        self.spectrum = None
-
-    def prepare(self, nfft: int) -> None:
-        if nfft != self.nfft:
-            self.nfft = nfft
-            self.spectrum = sfft.rfft(self.U, nfft, axis=0)
 
 
-def _causal(kernel_f: np.ndarray, signal: np.ndarray, N: int, nfft: int, transpose: bool = False) -> np.ndarray:
-    """``c_t = sum_{m=0..t} K[m] s_{t-m}`` for ``t < N``: the kernel's spectrum (f x n x n), a signal
-    (time x ... x n) zero-padded to ``nfft``."""
-    sf = sfft.rfft(signal, nfft, axis=0)
-    K = kernel_f if transpose else kernel_f.transpose(0, 2, 1)
-    if sf.ndim == 2:
-        out = np.matmul(sf[:, None, :], K)[:, 0, :]
-    else:
-        out = np.matmul(sf, K)  # (f, q, n) @ (f, n, n)
-    return sfft.irfft(out, nfft, axis=0)[:N]
+class Recursion:
+    """``z_{k+1} = Phi z_k + f_k``, ``z_0 = 0``, for any forcing, in the Schur coordinates of
+    ``Phi = Q T Q^H``: state by state from the last, each a first-order recursion (lfilter)."""
+
+    def __init__(self, Phi: np.ndarray) -> None:
+        self.T, self.Q = schur(np.asarray(Phi, dtype=complex), output="complex")
+        self.QH = self.Q.conj().T
+        self.n = Phi.shape[0]
+
+    def run(self, f: np.ndarray, transpose: bool = False) -> np.ndarray:
+        """States (time x ... x n) for a forcing of the same shape (time first); with
+        ``transpose``, of the recursion with ``Phi^T`` instead (``Phi^T = conj(Q) T^T Q^T``)."""
+        n, T = self.n, self.T
+        g = np.moveaxis(f, 0, -1)  # (..., n, time)
+        if transpose:  # coordinates w = Q^T z, lower triangular T^T: first state first
+            w = self.Q.T @ g
+            order = range(n)
+        else:  # w = Q^H z, upper triangular T: last state first
+            w = self.QH @ g
+            order = range(n - 1, -1, -1)
+        for a in order:
+            h = w[..., a, :]
+            if transpose and a > 0:
+                h = h + T[:a, a] @ w[..., :a, :]
+            elif not transpose and a < n - 1:
+                h = h + T[a, a + 1:] @ w[..., a + 1:, :]
+            w[..., a, :] = lfilter([0.0, 1.0], [1.0, -T[a, a]], h, axis=-1)
+        z = ((self.Q.conj() if transpose else self.Q) @ w).real
+        return np.moveaxis(z, -1, 0)
 
 
 class WashoutSensitivity:
@@ -149,7 +146,7 @@ class WashoutSensitivity:
         C, D = ca.SX(ss.C)[rows, :], ca.SX(ss.D)[rows, :]
         self.n_states, self.n_inputs = A.shape[0], B.shape[1]
         self.chains: list[_Chain] = []
-        exprs = []
+        values, exprs = [], []
         for states in (_components(A) if self.n_states else []):
             Bc = B[states, :]
             inputs = [j for j in range(Bc.shape[1]) if Bc[:, j].nnz() > 0]
@@ -157,79 +154,106 @@ class WashoutSensitivity:
             Phi, Gam = discrete(Ac, Bc, step)
             v = ca.vertcat(ca.vec(Phi), ca.vec(Gam), ca.vec(Cc))
             used = [i for i in range(self.p) if ca.depends_on(v, P[i])]
-            self.chains.append(_Chain(states, inputs, used))
+            chain = _Chain(states, inputs, used)
+            self.chains.append(chain)
+            values.append(v)
             exprs += self._derivatives(v, P, used)
+            chain.hessian = self._hessian(v, P, used)
         vD = ca.vec(D)
         self._D_params = [i for i in range(self.p) if ca.depends_on(vD, P[i])]
+        values.append(vD)
         exprs += self._derivatives(vD, P, self._D_params)
-        self._mats = ca.Function("washout_matrices", [P], exprs)
+        self._D_hessian = self._hessian(vD, P, self._D_params)
+        # one flat output each (one conversion per call): values only, and values with derivatives
+        self._sizes0 = [int(e.numel()) for e in values]
+        self._sizes = [int(e.numel()) for e in exprs]
+        self._shapes = [e.shape for e in exprs]
+        flat = lambda es: ca.vertcat(*[ca.vec(e) for e in es]) if es else ca.SX(0, 1)
+        self._values = ca.Function("washout_matrices", [P], [flat(values)])
+        self._mats = ca.Function("washout_matrix_derivatives", [P], [flat(exprs)])
 
     @staticmethod
     def _derivatives(v: ca.SX, P: ca.SX, used: list[int]) -> list[ca.SX]:
         Pu = ca.vertcat(*[P[i] for i in used]) if used else ca.SX(0, 1)
-        J = ca.jacobian(v, Pu)
-        return [v, J, ca.jacobian(ca.vec(J), Pu)]
+        return [v, ca.jacobian(v, Pu)]
+
+    @staticmethod
+    def _hessian(v: ca.SX, P: ca.SX, used: list[int]) -> ca.Function:
+        """``(theta, w) -> d2 (w . v) / dtheta_u^2``: second derivatives of the matrices, only ever
+        needed contracted with weights."""
+        Pu = ca.vertcat(*[P[i] for i in used]) if used else ca.SX(0, 1)
+        w = ca.SX.sym("w", v.numel())
+        return ca.Function("matrix_hessian", [P, w], [ca.hessian(ca.dot(w, v), Pu)[0]])
+
+    def _unpack(self, theta: np.ndarray, order: int) -> list[np.ndarray]:
+        fn, sizes = (self._mats, self._sizes) if order else (self._values, self._sizes0)
+        flat = np.asarray(fn(theta).full()).ravel()
+        out, k = [], 0
+        for i, sz in enumerate(sizes):
+            piece = flat[k:k + sz]
+            out.append(piece.reshape(self._shapes[i], order="F") if order else piece)
+            k += sz
+        return out if order else [x for v in out for x in (v, None)]
 
     def evaluate(self, theta: np.ndarray, tasks: Sequence[TaskInput], order: int = 2) -> list["TaskSensitivity"]:
         """Outputs along each task (order 0), with gradients (order 1) and the means to contract
         their second derivatives (order 2)."""
         theta = np.asarray(theta, dtype=float).ravel()
-        mats = [np.asarray(m.full()) for m in self._mats(theta)]
-        Nmax = max((t.N for t in tasks), default=1)
-        K = max(Nmax - 1, 1)
-        nfft = sfft.next_fast_len(2 * Nmax, real=True)
-        for t in tasks:
-            t.prepare(nfft)
-        results = [TaskSensitivity(t.N, self.n_out, self.p, order) for t in tasks]
+        mats = self._unpack(theta, order)
+        results = [TaskSensitivity(t.N, self.n_out, self.p) for t in tasks]
+        chains = []
         for c, chain in enumerate(self.chains):
-            v, J, H2 = mats[3 * c: 3 * c + 3]
-            n, m, p = len(chain.states), len(chain.inputs), len(chain.params)
+            v = mats[2 * c]
+            n, m = len(chain.states), len(chain.inputs)
             Phi, Gam, Cc = _split(v, n, m, self.n_out)
-            kern_f = sfft.rfft(impulse_response(Phi, np.eye(n), K), nfft, axis=0)  # Phi^k, k < K
-            q = p if order >= 1 else 0
-            if q:
-                dPhi, dGam, dC = _split(J.T, n, m, self.n_out)
-                # H2[row + L i, l] = d2 v[row] / d theta_i d theta_l
-                d2 = _split(H2.reshape(p, v.size, p).transpose(0, 2, 1), n, m, self.n_out)
+            rec = Recursion(Phi)
+            xs = []
             for task, res in zip(tasks, results):
-                N = task.N
-                U = task.U[:, chain.inputs]
-                # x_k = sum_{j<k} Phi^(k-1-j) Gamma u_j, from the input's cached spectrum
-                gu_f = task.spectrum[:, chain.inputs] @ Gam.T
-                x = np.zeros((N, n))
-                x[1:] = sfft.irfft(np.matmul(kern_f, gu_f[:, :, None])[:, :, 0], nfft, axis=0)[:N - 1]
+                x = rec.run(task.U[:, chain.inputs] @ Gam.T)
                 res.Y += x @ Cc.T
-                if not q:
-                    continue
-                F = np.tensordot(x, dPhi, ([1], [2])) + np.tensordot(U, dGam, ([1], [2]))  # (N, q, n)
-                S = np.zeros((N, q, n))
-                S[1:] = _causal(kern_f, F, N - 1, nfft)
-                res.dY[:, :, chain.params] += (np.tensordot(x, dC, ([1], [2])) + S @ Cc.T).transpose(0, 2, 1)
-                if order >= 2:
-                    res._chains.append(_ChainState(chain.params, kern_f, nfft, Cc, dPhi, dC, d2, x, S, U))
-        # direct feed-through
-        v, J, H2 = mats[3 * len(self.chains): 3 * len(self.chains) + 3]
-        Dm = v.reshape(self.n_inputs, self.n_out).T
+                xs.append(x)
+            chains.append((rec, Phi, Cc, xs))
+        vD, JD = mats[2 * len(self.chains): 2 * len(self.chains) + 2]
+        Dm = vD.reshape(self.n_inputs, self.n_out).T
         for task, res in zip(tasks, results):
             res.Y += task.U @ Dm.T
-            if order >= 1 and self._D_params:
-                for i, gi in enumerate(self._D_params):
-                    res.dY[:, :, gi] += task.U @ J[:, i].reshape(self.n_inputs, self.n_out)
+        if not order:
+            return results
+        for task, res in zip(tasks, results):
+            res.dY = np.zeros((task.N, self.n_out, self.p))
+        for c, (chain, (rec, Phi, Cc, xs)) in enumerate(zip(self.chains, chains)):
+            p = len(chain.params)
+            if not p:
+                continue
+            v, J = mats[2 * c: 2 * c + 2]
+            n, m = len(chain.states), len(chain.inputs)
+            dPhi, dGam, dC = _split(J.T, n, m, self.n_out)
+            for task, res, x in zip(tasks, results, xs):
+                U = task.U[:, chain.inputs]
+                F = np.tensordot(x, dPhi, ([1], [2])) + np.tensordot(U, dGam, ([1], [2]))  # (N, q, n)
+                S = rec.run(F)
+                res.dY[:, :, chain.params] += (np.tensordot(x, dC, ([1], [2])) + S @ Cc.T).transpose(0, 2, 1)
                 if order >= 2:
-                    pD = len(self._D_params)
-                    res._direct = (self._D_params, task.U, H2.reshape(pD, v.size, pD), self.n_inputs)
+                    res._chains.append(_ChainState(chain.params, rec, Cc, dPhi, dC, chain.hessian, theta, x, S, U))
+        if self._D_params:
+            pD = len(self._D_params)
+            for task, res in zip(tasks, results):
+                for i, gi in enumerate(self._D_params):
+                    res.dY[:, :, gi] += task.U @ JD[:, i].reshape(self.n_inputs, self.n_out)
+                if order >= 2:
+                    res._direct = (self._D_params, task.U, self._D_hessian, theta)
         return results
 
 
 @dataclass
 class _ChainState:
     params: list[int]
-    kern_f: np.ndarray
-    nfft: int
+    rec: Recursion
     C: np.ndarray
     dPhi: np.ndarray  # (q, n, n)
     dC: np.ndarray  # (q, r, n)
-    d2: tuple  # d2Phi (q, q, n, n), d2Gamma (q, q, n, m), d2C (q, q, r, n)
+    hessian: ca.Function  # (theta, w) -> d2 (w . [vec Phi; vec Gamma; vec C]) / dtheta^2
+    theta: np.ndarray
     x: np.ndarray  # (N, n)
     S: np.ndarray  # (N, q, n)
     U: np.ndarray  # (N, m)
@@ -248,13 +272,13 @@ def _split(v: np.ndarray, n: int, m: int, r: int) -> tuple[np.ndarray, np.ndarra
 
 
 class TaskSensitivity:
-    """Washout outputs along one task: ``Y`` (samples x outputs), ``dY`` (samples x outputs x
-    parameters) and :meth:`contract` for their second derivatives."""
+    """Washout outputs along one task: ``Y`` (samples x outputs); with derivatives, ``dY``
+    (samples x outputs x parameters) and :meth:`contract` for the second derivatives."""
 
-    def __init__(self, N: int, n_out: int, p: int, order: int) -> None:
+    def __init__(self, N: int, n_out: int, p: int) -> None:
         self.N = N
         self.Y = np.zeros((N, n_out))
-        self.dY = np.zeros((N, n_out, p)) if order >= 1 else None
+        self.dY = None
         self.p = p
         self._chains: list[_ChainState] = []
         self._direct = None
@@ -264,28 +288,32 @@ class TaskSensitivity:
         ``w`` (samples x outputs)."""
         H = np.zeros((self.p, self.p))
         N = self.N
+        nz = np.flatnonzero(np.any(w != 0, axis=1))
+        last = int(nz[-1]) if len(nz) else 0  # no weight after this sample
         for cs in self._chains:
-            d2Phi, d2Gam, d2C = cs.d2
-            # terms of the output matrix' derivatives
+            # terms of the output matrix' first derivatives
             wdC = np.tensordot(w, cs.dC, ([1], [1]))  # (N, q, n)
             cross = np.tensordot(wdC, cs.S, ([0, 2], [0, 2]))
-            loc = cross + cross.T + np.tensordot(d2C, w.T @ cs.x, ([2, 3], [0, 1]))
+            loc = cross + cross.T
+            M_Phi = np.zeros((cs.x.shape[1],) * 2)
+            M_Gam = np.zeros((cs.x.shape[1], cs.U.shape[1]))
             if N > 1:
-                # adjoint: lam_j = sum_{k>j} (Phi^T)^(k-1-j) C^T w_k, j < N-1 (a backward convolution)
-                a = w @ cs.C  # (N, n): C^T w_k
-                lam = _causal(cs.kern_f, a[:0:-1], N - 1, cs.nfft, transpose=True)[::-1]  # lam_0 .. lam_{N-2}
-                S, x, U = cs.S[:N - 1], cs.x[:N - 1], cs.U[:N - 1]
-                ldP = np.tensordot(lam, cs.dPhi, ([1], [1]))  # lam_j^T Phi_i: (N-1, q, n)
+                # adjoint: lam_j = sum_{k>j} (Phi^T)^(k-1-j) C^T w_k, j < N-1 (the recursion backwards)
+                a = w @ cs.C
+                lam = cs.rec.run(a[last::-1], transpose=True)[1:][::-1]  # lam_0 .. lam_{last-1}
+                S, x, U = cs.S[:last], cs.x[:last], cs.U[:last]
+                ldP = np.tensordot(lam, cs.dPhi, ([1], [1]))  # lam_j^T Phi_i: (last, q, n)
                 sec = np.tensordot(ldP, S, ([0, 2], [0, 2]))
-                loc += (sec + sec.T + np.tensordot(d2Phi, lam.T @ x, ([2, 3], [0, 1]))
-                        + np.tensordot(d2Gam, lam.T @ U, ([2, 3], [0, 1])))
+                loc += sec + sec.T
+                M_Phi, M_Gam = lam.T @ x, lam.T @ U
+            # second derivatives of Phi, Gamma and C, contracted with their weights
+            wv = np.concatenate([M_Phi.ravel(order="F"), M_Gam.ravel(order="F"), (w.T @ cs.x).ravel(order="F")])
+            loc += np.asarray(cs.hessian(cs.theta, wv).full())
             idx = np.array(cs.params)
             H[np.ix_(idx, idx)] += loc
         if self._direct is not None:
-            params, U, Hr, n_in = self._direct
-            wU = w.T @ U  # (r, inputs)
-            q = len(params)
-            loc = np.array([[float(np.sum(Hr[i, :, l].reshape(n_in, -1).T * wU)) for l in range(q)] for i in range(q)])
+            params, U, hess, theta = self._direct
+            wU = w.T @ U  # (outputs, inputs)
             idx = np.array(params)
-            H[np.ix_(idx, idx)] += loc
+            H[np.ix_(idx, idx)] += np.asarray(hess(theta, wU.ravel(order="F")).full())
         return H

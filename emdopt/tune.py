@@ -227,6 +227,7 @@ class TuningProblem:
         if formulation == "symbolic" or not self.peaks:
             g = self._symbolic(P, params, inputs)
             self.g_function = ca.Function("g", [P], [g])
+            self.symbolic = (P, g)
             if self.free:
                 nlp = {"x": P, "f": cost + ca.dot(ca.DM(self._tie), g) + self._tie0 if self.peaks else cost, "g": g}
                 self.solver = ca.nlpsol("tune", "ipopt", nlp, self.settings.ipopt_options())

@@ -1,0 +1,121 @@
+"""The tuner's numeric constraint derivatives against CasADi's automatic differentiation of the
+symbolic formulation, and their building blocks against plain loops."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from emdopt.config import get_platform, get_task, get_tuning, get_washout
+from emdopt.peaks import leg_derivatives, leg_lengths
+from emdopt.sensitivity import Recursion
+from emdopt.tasks import run_task
+from emdopt.tune import SolverSettings, TuningProblem, start_points
+from emdopt.washout import WashoutStructure
+
+
+def test_recursion_matches_a_plain_loop_with_repeated_eigenvalues():
+    rng = np.random.default_rng(3)
+    # a Jordan block (repeated eigenvalue, as a filter with damping exactly 1 has) and a complex pair
+    Phi = np.zeros((5, 5))
+    Phi[:2, :2] = [[0.97, 0.05], [0.0, 0.97]]
+    Phi[2:4, 2:4] = [[0.95, -0.1], [0.1, 0.95]]
+    Phi[4, 4] = 0.999
+    Phi[4, :4] = rng.normal(size=4) * 0.1
+    V = rng.normal(size=(5, 5))
+    Phi = V @ Phi @ np.linalg.inv(V)
+    f = rng.normal(size=(200, 3, 5))
+    rec = Recursion(Phi)
+    for transpose, M in ((False, Phi), (True, Phi.T)):
+        z = np.zeros_like(f)
+        for k in range(1, f.shape[0]):
+            z[k] = z[k - 1] @ M.T + f[k - 1]
+        got = rec.run(f, transpose=transpose)
+        assert np.max(np.abs(got - z)) < 1e-10 * np.max(np.abs(z))
+
+
+def test_leg_derivatives_match_automatic_differentiation():
+    geo = get_platform("srs").geometry
+    q = ca.SX.sym("q", 3)
+    L = ca.vertcat(*geo.leg_lengths(q[0], q[1], q[2], ca.cos, ca.sin, ca.sqrt))
+    f = ca.Function("f", [q], [L, ca.jacobian(L, q)] + [ca.hessian(L[i], q)[0] for i in range(6)])
+    rng = np.random.default_rng(0)
+    poses = rng.uniform([-0.5, -0.4, -0.3], [0.5, 0.4, 0.3], (20, 3))
+    Ln, G, H = leg_derivatives(geo, poses[:, 0], poses[:, 1], poses[:, 2])
+    assert np.allclose(leg_lengths(geo, poses[:, 0], poses[:, 1], poses[:, 2]), Ln, rtol=0, atol=1e-14)
+    for k, pose in enumerate(poses):
+        out = [np.array(o) for o in f(pose)]
+        assert np.allclose(Ln[k], out[0].ravel(), rtol=0, atol=1e-13)
+        assert np.allclose(G[k], out[1], rtol=0, atol=1e-12)
+        for i in range(6):
+            assert np.allclose(H[k, i], out[2 + i], rtol=0, atol=1e-12)
+
+
+CASES = {
+    # the shipped problem, with jack accelerations (second differences) checked too
+    "srs-default-rates": (None, "srs", True),
+    # other filter orders, no tilt, on a box platform with velocity limits
+    "moog-orders": (WashoutStructure(surge_order=2, heave_order=1, tilt=False, pitch=True), "moog-6dof2000e", True),
+    # first-order surge with tilt, hexapod lengths only
+    "srs-first-order": (WashoutStructure(surge_order=1, heave_order=2, tilt=True, pitch=False), "srs", False),
+}
+
+
+def _config(structure, platform, rates):
+    config = replace(get_tuning("default"), step_s=0.1, platform=platform, check_rates=rates)
+    if structure is not None:
+        free = {p: b for p, b in config.bounds.items() if p in structure.active_parameters()}
+        fixed = {p: v for p, v in config.fixed.items() if p in structure.active_parameters()}
+        config = replace(config, structure=structure, bounds=free, fixed=fixed)
+    return config
+
+
+@pytest.fixture(scope="module")
+def short_tasks(model20):
+    return [run_task(get_task("mode-excitation").with_timing(step_s=0.05), model20),
+            run_task(get_task("cyclic-doublet").with_timing(step_s=0.05), model20)]
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_numeric_constraints_equal_symbolic_derivatives(case, short_tasks, fastest_mode):
+    config = _config(*CASES[case])
+    platform = get_platform(config.platform)
+    modes = [(fastest_mode, 1.0)]
+    num = TuningProblem(config, modes, platform, short_tasks, formulation="numeric")
+    sym = TuningProblem(config, modes, platform, short_tasks, formulation="symbolic")
+    assert num.n_constraints == sym.n_constraints > 0
+    assert np.array_equal(num.ubg, sym.ubg) and np.array_equal(num._with_margin, sym._with_margin)
+    P, g = sym.symbolic
+    lam = ca.SX.sym("lam", g.numel())
+    ref = ca.Function("ref", [P, lam], [g, ca.jacobian(g, P), ca.hessian(ca.dot(lam, g), P)[0]])
+    rng = np.random.default_rng(7)
+    for _ in range(3):
+        x = num.lbx + (num.ubx - num.lbx) * rng.uniform(0.1, 0.9, num.n_variables)
+        mu = rng.uniform(0.0, 2.0, num.n_constraints)
+        g_ref, J_ref, H_ref = (np.array(o) for o in ref(x, mu))
+        g_num, J_num = num.numeric.jacobian(x)
+        H_num = num.numeric.hessian(x, mu)
+        assert np.allclose(g_num, g_ref.ravel(), rtol=1e-10, atol=1e-12)
+        assert np.allclose(J_num, J_ref, rtol=1e-8, atol=1e-10 * np.abs(J_ref).max())
+        assert np.allclose(H_num, H_ref, rtol=1e-7, atol=1e-9 * np.abs(H_ref).max())
+        assert np.allclose(num.numeric.values(x + 1e-3), np.array(sym.g_function(x + 1e-3)).ravel(), rtol=1e-10)
+
+
+def test_numeric_and_symbolic_formulations_reach_the_same_optimum(short_tasks, fastest_mode):
+    config = _config(None, "srs", False)
+    platform = get_platform("srs")
+    modes = [(fastest_mode, 1.0)]
+    settings = SolverSettings(**config.solver)
+    x0 = start_points(config, {"emd-ch47": get_washout("emd-ch47")})[0][1]
+    results = []
+    for formulation in ("numeric", "symbolic"):
+        problem = TuningProblem(config, modes, platform, short_tasks, settings, formulation=formulation)
+        x, rec = problem.solve(x0)
+        assert rec.status == "Solve_Succeeded"
+        results.append((x, rec))
+    (xn, rn), (xs, rs) = results
+    assert rn.cost == pytest.approx(rs.cost, rel=1e-8)
+    assert np.allclose(xn, xs, rtol=1e-6, atol=1e-8)
