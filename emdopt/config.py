@@ -702,7 +702,7 @@ def load_tuning(path: str | os.PathLike):
     solver = {}
     if doc.get("solver") is not None:
         so = ck.mapping(doc["solver"], "solver", ck.line_of(doc, "solver"))
-        ck.keys(so, "solver", [], ["max_iter", "tol", "hessian", "mu_strategy"])
+        ck.keys(so, "solver", [], ["max_iter", "tol", "hessian", "mu_strategy", "mu_decrease", "formulation"])
         if "max_iter" in so:
             solver["max_iter"] = ck.number(so, "max_iter", "solver", lo=1, integer=True)
         if "tol" in so:
@@ -717,6 +717,13 @@ def load_tuning(path: str | os.PathLike):
             if mu not in ("monotone", "adaptive"):
                 ck.fail("solver.mu_strategy", f"expected 'monotone' or 'adaptive', found {mu!r}", ck.line_of(so, "mu_strategy"))
             solver["mu_strategy"] = mu
+        if "mu_decrease" in so:
+            solver["mu_decrease"] = ck.number(so, "mu_decrease", "solver", lo=0, lo_open=True, hi=1, hi_open=True)
+        if "formulation" in so:
+            fm = ck.text(so, "formulation", "solver")
+            if fm not in ("numeric", "symbolic"):
+                ck.fail("solver.formulation", f"expected 'numeric' or 'symbolic', found {fm!r}", ck.line_of(so, "formulation"))
+            solver["formulation"] = fm
     cfg = TuningConfig(
         name=ck.text(doc, "name"), structure=structure, bounds=bounds, fixed=fixed, starts_at=start,
         weights=weights, modes=tuple(modes), platform=ck.text(doc, "platform", default="srs"), tasks=tuple(tasks),

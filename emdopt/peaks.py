@@ -124,21 +124,51 @@ def leg_lengths(geometry, x: np.ndarray, z: np.ndarray, theta: np.ndarray) -> np
 
 
 def leg_derivatives(geometry, x: np.ndarray, z: np.ndarray, theta: np.ndarray):
-    """Leg lengths (N x 6) with their gradients (N x 6 x 3) and Hessians (N x 6 x 3 x 3) with
-    respect to the pose (x, z, theta) of the reference point, differentiated by hand."""
+    """Leg lengths (N x 6) with their gradients (N x 6 x 3) with respect to the pose (x, z, theta)
+    of the reference point, differentiated by hand, and a :class:`LegCurvature` for their
+    Hessians."""
     lx, ly, lz, qx, qz = _leg_vectors(geometry, x, z, theta)
     L = np.sqrt(lx * lx + ly * ly + lz * lz)
-    N = L.shape[0]
-    gx = np.zeros((N, 6, 3))
-    gz = np.zeros((N, 6, 3))
-    gx[:, :, 0], gx[:, :, 2] = 1.0, qz
-    gz[:, :, 1], gz[:, :, 2] = 1.0, -qx
-    grad = (lx[..., None] * gx + lz[..., None] * gz) / L[..., None]
-    hess = (gx[..., :, None] * gx[..., None, :] + gz[..., :, None] * gz[..., None, :]
-            - grad[..., :, None] * grad[..., None, :])
-    hess[:, :, 2, 2] += -lx * qx - lz * qz
-    hess /= L[..., None, None]
-    return L, grad, hess
+    # d lx = (1, 0, qz), d lz = (0, 1, -qx); d2 lx / d theta2 = -qx, d2 lz / d theta2 = -qz
+    grad = np.stack([lx, lz, lx * qz - lz * qx], axis=-1) / L[..., None]
+    return L, grad, LegCurvature(L, grad, qx, qz, -(lx * qx + lz * qz))
+
+
+@dataclass
+class LegCurvature:
+    """Second derivatives of the leg lengths with respect to the pose,
+    ``(dlx dlx^T + dlz dlz^T + lx d2lx + lz d2lz - grad grad^T) / L``, kept in parts."""
+
+    L: np.ndarray
+    grad: np.ndarray
+    qx: np.ndarray
+    qz: np.ndarray
+    second: np.ndarray  # lx d2lx + lz d2lz (the theta-theta entry)
+
+    def weighted(self, w: np.ndarray) -> np.ndarray:
+        """``sum_l w[k, l] d2 L[k, l] / dpose^2`` (N x 3 x 3) for weights ``w`` (N x 6)."""
+        c = w / self.L
+        M = -np.matmul((self.grad * c[..., None]).transpose(0, 2, 1), self.grad)
+        sc = c.sum(axis=1)
+        M[:, 0, 0] += sc
+        M[:, 1, 1] += sc
+        cqz, cqx = (c * self.qz).sum(axis=1), (c * self.qx).sum(axis=1)
+        M[:, 0, 2] += cqz
+        M[:, 2, 0] += cqz
+        M[:, 1, 2] -= cqx
+        M[:, 2, 1] -= cqx
+        M[:, 2, 2] += (c * (self.qx * self.qx + self.qz * self.qz + self.second)).sum(axis=1)
+        return M
+
+    def full(self) -> np.ndarray:
+        """The Hessians themselves (N x 6 x 3 x 3)."""
+        N = self.L.shape[0]
+        out = np.empty((N, 6, 3, 3))
+        for l in range(6):
+            w = np.zeros((N, 6))
+            w[:, l] = 1.0
+            out[:, l] = self.weighted(w)
+        return out
 
 
 @dataclass
@@ -215,13 +245,13 @@ class NumericPeaks:
             elif not order:
                 r.S = np.concatenate([Y, leg_lengths(self.geometry, Y[:, 0], Y[:, 1], Y[:, 2])], axis=1)
             else:
-                L, JL, HL = leg_derivatives(self.geometry, Y[:, 0], Y[:, 1], Y[:, 2])
+                L, JL, curvature = leg_derivatives(self.geometry, Y[:, 0], Y[:, 1], Y[:, 2])
                 r.S = np.concatenate([Y, L], axis=1)
                 r.dS = np.concatenate([r.dY, np.matmul(JL, r.dY[:, 0:3, :])], axis=1)
-                r.legs = (JL, HL)
+                r.legs = (JL, curvature)
         g = np.empty(len(self.peaks))
         J = np.zeros((len(self.peaks), self.p)) if order else None
-        self._pi = []
+        self._pi, self._dV = [], []
         for gr in self.groups:
             r = res[gr.task]
             V = difference(r.S[:, gr.cols] * gr.signs, gr.diff, self.h)  # (K, columns)
@@ -233,10 +263,11 @@ class NumericPeaks:
             if order:
                 pi = e / tot[gr.row_of]  # softmax weights of each row over its samples and terms
                 # gradient: sum_k pi_k dV_k = sum_k (D^T pi)_k sign dS_k
-                w = difference_adjoint(pi, gr.diff, self.h, r.S.shape[0]) * gr.signs
-                Jc = np.einsum("kc,kcp->cp", w, r.dS[:, gr.cols, :])
+                dV = difference(r.dS[:, gr.cols, :] * gr.signs[None, :, None], gr.diff, self.h)  # (K, cols, p)
+                Jc = np.matmul(pi.T[:, None, :], dV.transpose(1, 0, 2))[:, 0, :]
                 J[gr.rows] = np.add.reduceat(Jc, gr.starts, axis=0)
                 self._pi.append(pi)
+                self._dV.append(dV)
         self._res, self._g, self._J = res, g, J
         self._key, self._order = key, order
 
@@ -254,13 +285,12 @@ class NumericPeaks:
         mu = np.asarray(mu, dtype=float)
         H = np.zeros((self.p, self.p))
         weights = [np.zeros((r.N, self.n_signals)) for r in self._res]
-        for gr, pi in zip(self.groups, self._pi):
+        for gr, pi, dV in zip(self.groups, self._pi, self._dV):
             m = mu[gr.rows]
             if not np.any(m):
                 continue
             r = self._res[gr.task]
             # curvature of the log-sum-exp: (sum pi dV dV^T - grad grad^T) / s, row by row
-            dV = difference(r.dS[:, gr.cols, :] * gr.signs[None, :, None], gr.diff, self.h)  # (K, columns, p)
             c = (m / gr.smooth)[gr.row_of]
             flat = dV.reshape(-1, self.p)
             H += flat.T @ (flat * (pi * c).reshape(-1, 1))
@@ -272,10 +302,10 @@ class NumericPeaks:
         for r, w in zip(self._res, weights):
             wY = w[:, :N_OUT].copy()
             if r.legs is not None:
-                JL, HL = r.legs
+                JL, curvature = r.legs
                 wL = w[:, N_OUT:]
-                wY[:, 0:3] += np.einsum("kl,klj->kj", wL, JL)
-                M = np.einsum("kl,klij->kij", wL, HL)  # (N, 3, 3)
+                wY[:, 0:3] += np.matmul(wL[:, None, :], JL)[:, 0, :]
+                M = curvature.weighted(wL)  # (N, 3, 3)
                 dYp = r.dY[:, 0:3, :]
                 H += np.tensordot(dYp, np.matmul(M, dYp), ([0, 1], [0, 1]))
             if np.any(wY):

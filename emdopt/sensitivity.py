@@ -14,8 +14,8 @@ computed exactly, but numerically:
   output matrix come from a small CasADi function of the parameters (a few hundred nodes);
 - the chain's states obey ``x' = Phi x + Gamma u`` and their forward sensitivities
   ``S_i' = Phi S_i + (Phi_i x + Gamma_i u)``: linear recursions with a known forcing, run in the
-  coordinates of the complex Schur form of ``Phi`` (triangular), one first-order recursion per
-  state by ``scipy.signal.lfilter``, so that no Python loop runs over the samples;
+  coordinates of the real Schur form of ``Phi`` (quasi-triangular), one first- or second-order
+  recursion per block by ``scipy.signal.lfilter``, so that no Python loop runs over the samples;
 - second derivatives are only ever needed contracted with weights (the Hessian of the
   Lagrangian), so they come from one adjoint (the same recursion backwards, with ``Phi^T``) and the
   forcing of the second-order sensitivities, ``Phi_i S_l + Phi_l S_i + Phi_il x + Gamma_il u``,
@@ -89,34 +89,45 @@ class TaskInput:
 
 
 class Recursion:
-    """``z_{k+1} = Phi z_k + f_k``, ``z_0 = 0``, for any forcing, in the Schur coordinates of
-    ``Phi = Q T Q^H``: state by state from the last, each a first-order recursion (lfilter)."""
+    """``z_{k+1} = Phi z_k + f_k``, ``z_0 = 0``, for any forcing, in the coordinates of the real
+    Schur form ``Phi = Q T Q^T`` (T quasi-triangular): block by block, each a first-order recursion
+    (a real eigenvalue) or a second-order one (a complex pair), run by ``scipy.signal.lfilter``."""
 
     def __init__(self, Phi: np.ndarray) -> None:
-        self.T, self.Q = schur(np.asarray(Phi, dtype=complex), output="complex")
-        self.QH = self.Q.conj().T
-        self.n = Phi.shape[0]
+        self.T, self.Q = schur(np.asarray(Phi, dtype=float), output="real")
+        n = self.n = Phi.shape[0]
+        self.blocks, a = [], 0
+        while a < n:
+            size = 2 if a + 1 < n and self.T[a + 1, a] != 0.0 else 1
+            self.blocks.append((a, size))
+            a += size
 
     def run(self, f: np.ndarray, transpose: bool = False) -> np.ndarray:
         """States (time x ... x n) for a forcing of the same shape (time first); with
-        ``transpose``, of the recursion with ``Phi^T`` instead (``Phi^T = conj(Q) T^T Q^T``)."""
-        n, T = self.n, self.T
-        g = np.moveaxis(f, 0, -1)  # (..., n, time)
-        if transpose:  # coordinates w = Q^T z, lower triangular T^T: first state first
-            w = self.Q.T @ g
-            order = range(n)
-        else:  # w = Q^H z, upper triangular T: last state first
-            w = self.QH @ g
-            order = range(n - 1, -1, -1)
-        for a in order:
-            h = w[..., a, :]
+        ``transpose``, of the recursion with ``Phi^T = Q T^T Q^T`` instead."""
+        T = self.T.T if transpose else self.T
+        w = self.Q.T @ np.moveaxis(f, 0, -1)  # (..., n, time)
+        blocks = self.blocks if transpose else self.blocks[::-1]
+        for a, size in blocks:
+            blk = slice(a, a + size)
+            h = w[..., blk, :]
             if transpose and a > 0:
-                h = h + T[:a, a] @ w[..., :a, :]
-            elif not transpose and a < n - 1:
-                h = h + T[a, a + 1:] @ w[..., a + 1:, :]
-            w[..., a, :] = lfilter([0.0, 1.0], [1.0, -T[a, a]], h, axis=-1)
-        z = ((self.Q.conj() if transpose else self.Q) @ w).real
-        return np.moveaxis(z, -1, 0)
+                h = h + T[blk, :a] @ w[..., :a, :]
+            elif not transpose and a + size < self.n:
+                h = h + T[blk, a + size:] @ w[..., a + size:, :]
+            if size == 1:
+                w[..., blk, :] = lfilter([0.0, 1.0], [1.0, -T[a, a]], h, axis=-1)
+                continue
+            (b11, b12), (b21, b22) = T[blk, blk]
+            h1, h2 = h[..., 0, :], h[..., 1, :]
+            x = np.zeros_like(h)
+            # (zI - B)^-1 = [[z - b22, b12], [b21, z - b11]] / det(zI - B), in powers of 1/z
+            x[..., 0, 1:] = h1[..., :-1]
+            x[..., 1, 1:] = h2[..., :-1]
+            x[..., 0, 2:] += -b22 * h1[..., :-2] + b12 * h2[..., :-2]
+            x[..., 1, 2:] += b21 * h1[..., :-2] - b11 * h2[..., :-2]
+            w[..., blk, :] = lfilter([1.0], [1.0, -(b11 + b22), b11 * b22 - b12 * b21], x, axis=-1)
+        return np.moveaxis(self.Q @ w, -1, 0)
 
 
 class WashoutSensitivity:
@@ -158,12 +169,16 @@ class WashoutSensitivity:
             self.chains.append(chain)
             values.append(v)
             exprs += self._derivatives(v, P, used)
-            chain.hessian = self._hessian(v, P, used)
         vD = ca.vec(D)
         self._D_params = [i for i in range(self.p) if ca.depends_on(vD, P[i])]
         values.append(vD)
         exprs += self._derivatives(vD, P, self._D_params)
-        self._D_hessian = self._hessian(vD, P, self._D_params)
+        # second derivatives of all matrices, only ever needed contracted with weights:
+        # (theta, w) -> d2 (w . v) / dtheta^2, one function for every chain and the feed-through
+        wsym = ca.SX.sym("w", sum(int(v.numel()) for v in values))
+        self._hessian = ca.Function("matrix_hessian", [P, wsym],
+                                    [ca.hessian(ca.dot(wsym, ca.vertcat(*values)), P)[0] if self.p else ca.SX(0, 0)])
+        self._offsets = np.cumsum([0] + [int(v.numel()) for v in values])
         # one flat output each (one conversion per call): values only, and values with derivatives
         self._sizes0 = [int(e.numel()) for e in values]
         self._sizes = [int(e.numel()) for e in exprs]
@@ -177,13 +192,6 @@ class WashoutSensitivity:
         Pu = ca.vertcat(*[P[i] for i in used]) if used else ca.SX(0, 1)
         return [v, ca.jacobian(v, Pu)]
 
-    @staticmethod
-    def _hessian(v: ca.SX, P: ca.SX, used: list[int]) -> ca.Function:
-        """``(theta, w) -> d2 (w . v) / dtheta_u^2``: second derivatives of the matrices, only ever
-        needed contracted with weights."""
-        Pu = ca.vertcat(*[P[i] for i in used]) if used else ca.SX(0, 1)
-        w = ca.SX.sym("w", v.numel())
-        return ca.Function("matrix_hessian", [P, w], [ca.hessian(ca.dot(w, v), Pu)[0]])
 
     def _unpack(self, theta: np.ndarray, order: int) -> list[np.ndarray]:
         fn, sizes = (self._mats, self._sizes) if order else (self._values, self._sizes0)
@@ -200,7 +208,7 @@ class WashoutSensitivity:
         their second derivatives (order 2)."""
         theta = np.asarray(theta, dtype=float).ravel()
         mats = self._unpack(theta, order)
-        results = [TaskSensitivity(t.N, self.n_out, self.p) for t in tasks]
+        results = [TaskSensitivity(t.N, self.n_out, self.p, self, theta) for t in tasks]
         chains = []
         for c, chain in enumerate(self.chains):
             v = mats[2 * c]
@@ -234,26 +242,25 @@ class WashoutSensitivity:
                 S = rec.run(F)
                 res.dY[:, :, chain.params] += (np.tensordot(x, dC, ([1], [2])) + S @ Cc.T).transpose(0, 2, 1)
                 if order >= 2:
-                    res._chains.append(_ChainState(chain.params, rec, Cc, dPhi, dC, chain.hessian, theta, x, S, U))
+                    res._chains.append(_ChainState(c, chain.params, rec, Cc, dPhi, dC, x, S, U))
         if self._D_params:
             pD = len(self._D_params)
             for task, res in zip(tasks, results):
                 for i, gi in enumerate(self._D_params):
                     res.dY[:, :, gi] += task.U @ JD[:, i].reshape(self.n_inputs, self.n_out)
                 if order >= 2:
-                    res._direct = (self._D_params, task.U, self._D_hessian, theta)
+                    res._direct = task.U
         return results
 
 
 @dataclass
 class _ChainState:
+    index: int
     params: list[int]
     rec: Recursion
     C: np.ndarray
     dPhi: np.ndarray  # (q, n, n)
     dC: np.ndarray  # (q, r, n)
-    hessian: ca.Function  # (theta, w) -> d2 (w . [vec Phi; vec Gamma; vec C]) / dtheta^2
-    theta: np.ndarray
     x: np.ndarray  # (N, n)
     S: np.ndarray  # (N, q, n)
     U: np.ndarray  # (N, m)
@@ -275,7 +282,8 @@ class TaskSensitivity:
     """Washout outputs along one task: ``Y`` (samples x outputs); with derivatives, ``dY``
     (samples x outputs x parameters) and :meth:`contract` for the second derivatives."""
 
-    def __init__(self, N: int, n_out: int, p: int) -> None:
+    def __init__(self, N: int, n_out: int, p: int, owner: "WashoutSensitivity", theta: np.ndarray) -> None:
+        self.owner, self.theta = owner, theta
         self.N = N
         self.Y = np.zeros((N, n_out))
         self.dY = None
@@ -288,6 +296,7 @@ class TaskSensitivity:
         ``w`` (samples x outputs)."""
         H = np.zeros((self.p, self.p))
         N = self.N
+        wv = np.zeros(self.owner._offsets[-1])
         nz = np.flatnonzero(np.any(w != 0, axis=1))
         last = int(nz[-1]) if len(nz) else 0  # no weight after this sample
         for cs in self._chains:
@@ -306,14 +315,14 @@ class TaskSensitivity:
                 sec = np.tensordot(ldP, S, ([0, 2], [0, 2]))
                 loc += sec + sec.T
                 M_Phi, M_Gam = lam.T @ x, lam.T @ U
-            # second derivatives of Phi, Gamma and C, contracted with their weights
-            wv = np.concatenate([M_Phi.ravel(order="F"), M_Gam.ravel(order="F"), (w.T @ cs.x).ravel(order="F")])
-            loc += np.asarray(cs.hessian(cs.theta, wv).full())
+            # weights on the second derivatives of Phi, Gamma and C
+            o = self.owner._offsets[cs.index]
+            wv[o:o + M_Phi.size + M_Gam.size + cs.C.size] = np.concatenate(
+                [M_Phi.ravel(order="F"), M_Gam.ravel(order="F"), (w.T @ cs.x).ravel(order="F")])
             idx = np.array(cs.params)
             H[np.ix_(idx, idx)] += loc
         if self._direct is not None:
-            params, U, hess, theta = self._direct
-            wU = w.T @ U  # (outputs, inputs)
-            idx = np.array(params)
-            H[np.ix_(idx, idx)] += np.asarray(hess(theta, wU.ravel(order="F")).full())
+            wv[self.owner._offsets[-2]:] = (w.T @ self._direct).ravel(order="F")  # feed-through D
+        if self._chains or self._direct is not None:
+            H += np.asarray(self.owner._hessian(self.theta, wv).full())
         return H

@@ -156,6 +156,8 @@ TUNING_CASES = [
     ("bad-weight", ("weights: {q: 1.0, fx: 0.1, fz: 1.0}", "weights: {q: -1.0, fx: 0.1, fz: 1.0}"), "weights.q: must be >= 0"),
     ("bad-mode", ("  - {mode: fastest, weight: 1.0}", "  - {mode: slowest, weight: 1.0}"), "modes[1].mode: expected 'fastest' or a mode index"),
     ("bad-hessian", ("hessian: exact", "hessian: newton"), "solver.hessian: expected 'exact' or 'limited-memory'"),
+    ("bad-formulation", ("formulation: numeric}", "formulation: exact}"), "solver.formulation: expected 'numeric' or 'symbolic'"),
+    ("bad-mu-decrease", ("mu_decrease: 0.05", "mu_decrease: 1.5"), "solver.mu_decrease: must be in (0, 1)"),
     ("all-off", ("channels: {surge: true, heave: true, pitch: true}", "channels: {surge: false, heave: false, pitch: false}"), "every channel is switched off"),
 ]
 

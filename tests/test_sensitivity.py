@@ -44,7 +44,8 @@ def test_leg_derivatives_match_automatic_differentiation():
     f = ca.Function("f", [q], [L, ca.jacobian(L, q)] + [ca.hessian(L[i], q)[0] for i in range(6)])
     rng = np.random.default_rng(0)
     poses = rng.uniform([-0.5, -0.4, -0.3], [0.5, 0.4, 0.3], (20, 3))
-    Ln, G, H = leg_derivatives(geo, poses[:, 0], poses[:, 1], poses[:, 2])
+    Ln, G, curvature = leg_derivatives(geo, poses[:, 0], poses[:, 1], poses[:, 2])
+    H = curvature.full()
     assert np.allclose(leg_lengths(geo, poses[:, 0], poses[:, 1], poses[:, 2]), Ln, rtol=0, atol=1e-14)
     for k, pose in enumerate(poses):
         out = [np.array(o) for o in f(pose)]

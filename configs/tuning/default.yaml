@@ -39,4 +39,7 @@ tilt_rate_limit_deg_s: 3.0
 step_s: 0.2             # discretisation of the tasks inside the optimiser [s]
 baselines: [emd-ch47, emd-ah64, desdemona]
 starts: {published: true, spread: 1, seed: 1}
-solver: {max_iter: 300, tol: 1.0e-6, hessian: exact, mu_strategy: monotone}
+# IPOPT: exact Hessian; mu_decrease is its mu_linear_decrease_factor; formulation: numeric (exact
+# sensitivities of the discretised washout, fast) or symbolic (one CasADi expression over every
+# sample, differentiated by CasADi: the reference, slow to build on long tasks).
+solver: {max_iter: 300, tol: 1.0e-6, hessian: exact, mu_strategy: monotone, mu_decrease: 0.05, formulation: numeric}
