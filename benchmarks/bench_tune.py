@@ -1,16 +1,21 @@
 """The tuner against two baselines on the same problem from the same start.
 
-- ``ipopt``: emdopt's solve (CasADi exact derivatives, IPOPT);
+- ``ipopt``: emdopt's solve (exact derivatives, IPOPT; the constraints' derivatives by the numeric
+  sensitivity recursions, the default formulation);
+- ``ipopt_symbolic``: the same solve with the symbolic formulation (one CasADi expression over
+  every sample, differentiated by CasADi), the reference the numeric one is checked against;
 - ``slsqp_fd``: SciPy SLSQP with finite-difference gradients on the same model (the same CasADi
   cost and constraint functions, evaluated numerically);
 - ``differential_evolution``: a derivative-free global search (SciPy), standing in for the
   genetic-algorithm tuning other tools use.
 
 For each: wall time, objective reached, largest constraint violation (the NLP's own constraints),
-function evaluations. Then the growth of IPOPT's solve time with task length (a single accel-decel
-task at 20 Hz). Prints a table; ``--json`` adds a last line with the results.
+function evaluations. The quick methods are run ``--repeat`` times from the same start (identical
+runs) and their median wall time is reported beside the first run's, since this 2-core machine's
+speed varies from run to run. Then the growth of IPOPT's solve time with task length (a single
+accel-decel task at 20 Hz). Prints a table; ``--json`` adds a last line with the results.
 
-    python benchmarks/bench_tune.py [--json] [--de-maxiter 1000]
+    python benchmarks/bench_tune.py [--json] [--de-maxiter 1000] [--repeat 5]
 """
 
 from __future__ import annotations
@@ -52,6 +57,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--de-maxiter", type=int, default=1000)
+    ap.add_argument("--repeat", type=int, default=5, help="runs of the quick methods (median reported)")
     args = ap.parse_args()
 
     config = replace(get_tuning("default"), step_s=0.05)
@@ -66,31 +72,43 @@ def main() -> None:
     ub = problem.upper_bounds()
     results = {}
 
-    t0 = time.perf_counter()
-    x, rec = problem.solve(x0, "emd-ch47")
-    wall = time.perf_counter() - t0
-    st = problem.solver.stats()
-    evals = sum(v for k, v in st.items() if k.startswith("n_call_nlp"))
-    results["ipopt"] = {"wall_s": wall, "objective": rec.cost, "max_violation": rec.max_violation, "evaluations": evals,
-                        "status": rec.status}
+    def ipopt(p):
+        walls = []
+        for _ in range(args.repeat):
+            t0 = time.perf_counter()
+            x, rec = p.solve(x0, "emd-ch47")
+            walls.append(time.perf_counter() - t0)
+        st = p.solver.stats()
+        evals = sum(v for k, v in st.items() if k.startswith("n_call_nlp"))
+        return {"wall_s": float(np.median(walls)), "first_wall_s": walls[0], "objective": rec.cost,
+                "max_violation": rec.max_violation, "evaluations": evals, "iterations": rec.iterations,
+                "build_s": p.build_time_s, "status": rec.status}
 
-    cost = Counted(lambda x: problem.cost(x))
-    cons = Counted(lambda x: ub - np.array(problem.g_function(x)).ravel())
-    t0 = time.perf_counter()
-    r = minimize(cost, x0, method="SLSQP", bounds=list(zip(problem.lbx, problem.ubx)),
-                 constraints=[{"type": "ineq", "fun": cons}], options={"maxiter": 500, "ftol": 1e-10})
-    results["slsqp_fd"] = {"wall_s": time.perf_counter() - t0, "objective": float(r.fun),
+    results["ipopt"] = ipopt(problem)
+    symbolic = TuningProblem(config, [(mode, 1.0)], platform, histories, settings, formulation="symbolic")
+    results["ipopt_symbolic"] = ipopt(symbolic)
+
+    walls = []
+    for _ in range(args.repeat):
+        cost = Counted(lambda x: problem.cost(x))
+        cons = Counted(lambda x: ub - np.array(problem.g_function(x)).ravel())
+        t0 = time.perf_counter()
+        r = minimize(cost, x0, method="SLSQP", bounds=list(zip(problem.lbx, problem.ubx)),
+                     constraints=[{"type": "ineq", "fun": cons}], options={"maxiter": 500, "ftol": 1e-10})
+        walls.append(time.perf_counter() - t0)
+    results["slsqp_fd"] = {"wall_s": float(np.median(walls)), "first_wall_s": walls[0], "objective": float(r.fun),
                            "max_violation": problem.violation(r.x), "evaluations": cost.n + cons.n,
-                           "status": r.message}
+                           "iterations": int(r.nit), "status": r.message}
 
     cost = Counted(lambda x: problem.cost(x))
     g = Counted(lambda x: np.array(problem.g_function(x)).ravel())
     t0 = time.perf_counter()
     r = differential_evolution(cost, list(zip(problem.lbx, problem.ubx)), constraints=[NonlinearConstraint(g, -np.inf, ub)],
                                seed=1, maxiter=args.de_maxiter, popsize=15, tol=1e-3, polish=False, x0=x0)
-    results["differential_evolution"] = {"wall_s": time.perf_counter() - t0, "objective": float(r.fun),
+    wall = time.perf_counter() - t0
+    results["differential_evolution"] = {"wall_s": wall, "first_wall_s": wall, "objective": float(r.fun),
                                          "max_violation": problem.violation(r.x), "evaluations": cost.n + g.n,
-                                         "status": f"{r.message} ({args.de_maxiter} generations)"}
+                                         "iterations": int(r.nit), "status": f"{r.message} ({args.de_maxiter} generations)"}
 
     growth = []
     for length in (15.0, 30.0, 60.0, 120.0):
@@ -98,9 +116,11 @@ def main() -> None:
         t0 = time.perf_counter()
         p = TuningProblem(config, [(mode, 1.0)], platform, [h], settings)
         build = time.perf_counter() - t0
-        _, rec = p.solve(x0, "emd-ch47")
+        solves = [p.solve(x0, "emd-ch47")[1] for _ in range(max(1, args.repeat // 2 + 1))]
+        rec = solves[-1]
         growth.append({"task_s": length, "samples": len(h.t[::int(round(config.step_s / h.dt))]), "build_s": build,
-                       "solve_s": rec.solve_time_s, "iterations": rec.iterations, "status": rec.status})
+                       "solve_s": float(np.median([s_.solve_time_s for s_ in solves])), "iterations": rec.iterations,
+                       "status": rec.status})
 
     t0 = time.perf_counter()
     proc = subprocess.run([sys.executable, "-m", "emdopt", "tune", "--vehicle", "ch47", "--quiet", "--json"],
@@ -109,18 +129,24 @@ def main() -> None:
 
     best = min(r["objective"] for r in results.values() if r["max_violation"] < 1e-6)
     print("Tuning problem: CH-47 20 kt fastest mode, SRS, 30 s accel-decel + 10 s mode excitation at 20 Hz "
-          f"({problem.n_variables} variables, {problem.n_constraints} constraints; NLP built in "
-          f"{problem.build_time_s:.2f} s), start: set emd-ch47")
-    print(f"{'method':<24}{'wall [s]':>10}{'objective':>12}{'max viol.':>11}{'evaluations':>13}{'vs best':>9}"
-          f"{'best (0.1 %)':>14}  status")
+          f"({problem.n_variables} variables, {problem.n_constraints} constraints), start: set emd-ch47; "
+          f"NLP built in {problem.build_time_s:.2f} s (numeric), {symbolic.build_time_s:.2f} s (symbolic)")
+    print(f"{'method':<24}{'wall [s]':>10}{'1st run [s]':>12}{'objective':>12}{'max viol.':>11}{'evaluations':>13}"
+          f"{'iter.':>7}{'vs best':>9}{'best (0.1 %)':>14}  status")
     for name, r in results.items():
         reached = r["max_violation"] < 1e-6 and r["objective"] <= best * 1.001
-        print(f"{name:<24}{r['wall_s']:>10.3f}{r['objective']:>12.6f}{r['max_violation']:>11.2e}{r['evaluations']:>13}"
-              f"{100 * (r['objective'] / best - 1):>8.2f}%{'reached' if reached else 'not reached':>14}  {r['status']}")
+        print(f"{name:<24}{r['wall_s']:>10.3f}{r['first_wall_s']:>12.3f}{r['objective']:>12.6f}{r['max_violation']:>11.2e}"
+              f"{r['evaluations']:>13}{r['iterations']:>7}{100 * (r['objective'] / best - 1):>8.2f}%"
+              f"{'reached' if reached else 'not reached':>14}  {r['status']}")
+    print(f"(wall: median of {args.repeat} identical runs for ipopt, ipopt_symbolic and slsqp_fd; one run of "
+          "differential_evolution)")
     ip = results["ipopt"]
     print(f"speed-up of IPOPT: {results['slsqp_fd']['wall_s'] / ip['wall_s']:.1f}x over SLSQP-FD, "
-          f"{results['differential_evolution']['wall_s'] / ip['wall_s']:.1f}x over differential evolution")
-    print("growth with task length (single accel-decel task, 20 Hz):")
+          f"{results['differential_evolution']['wall_s'] / ip['wall_s']:.0f}x over differential evolution, "
+          f"{results['ipopt_symbolic']['wall_s'] / ip['wall_s']:.1f}x over the symbolic formulation "
+          f"({(results['ipopt_symbolic']['wall_s'] + symbolic.build_time_s) / (ip['wall_s'] + problem.build_time_s):.0f}x "
+          "with the NLP's build)")
+    print("growth with task length (single accel-decel task, 20 Hz; solve: median):")
     print(f"{'task [s]':>9}{'samples':>9}{'build [s]':>11}{'solve [s]':>11}{'iterations':>12}")
     for g_ in growth:
         print(f"{g_['task_s']:>9.0f}{g_['samples']:>9}{g_['build_s']:>11.3f}{g_['solve_s']:>11.3f}{g_['iterations']:>12}")

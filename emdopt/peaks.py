@@ -10,7 +10,6 @@ formulation of :mod:`emdopt.tune` builds the same list as CasADi expressions.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Sequence
 

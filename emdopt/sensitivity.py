@@ -186,12 +186,32 @@ class WashoutSensitivity:
         flat = lambda es: ca.vertcat(*[ca.vec(e) for e in es]) if es else ca.SX(0, 1)
         self._values = ca.Function("washout_matrices", [P], [flat(values)])
         self._mats = ca.Function("washout_matrix_derivatives", [P], [flat(exprs)])
+        self._states = None  # the last point's states (reused when its derivatives follow)
 
     @staticmethod
     def _derivatives(v: ca.SX, P: ca.SX, used: list[int]) -> list[ca.SX]:
         Pu = ca.vertcat(*[P[i] for i in used]) if used else ca.SX(0, 1)
         return [v, ca.jacobian(v, Pu)]
 
+
+    def _states_along(self, theta: np.ndarray, mats: list, tasks: Sequence[TaskInput]):
+        """The washout's states and outputs along each task."""
+        results = [TaskSensitivity(t.N, self.n_out, self.p, self, theta) for t in tasks]
+        chains = []
+        for c, chain in enumerate(self.chains):
+            n, m = len(chain.states), len(chain.inputs)
+            Phi, Gam, Cc = _split(mats[2 * c], n, m, self.n_out)
+            rec = Recursion(Phi)
+            xs = []
+            for task, res in zip(tasks, results):
+                x = rec.run(task.U[:, chain.inputs] @ Gam.T)
+                res.Y += x @ Cc.T
+                xs.append(x)
+            chains.append((rec, Phi, Cc, xs))
+        Dm = mats[2 * len(self.chains)].reshape(self.n_inputs, self.n_out).T
+        for task, res in zip(tasks, results):
+            res.Y += task.U @ Dm.T
+        return results, chains
 
     def _unpack(self, theta: np.ndarray, order: int) -> list[np.ndarray]:
         fn, sizes = (self._mats, self._sizes) if order else (self._values, self._sizes0)
@@ -208,23 +228,16 @@ class WashoutSensitivity:
         their second derivatives (order 2)."""
         theta = np.asarray(theta, dtype=float).ravel()
         mats = self._unpack(theta, order)
-        results = [TaskSensitivity(t.N, self.n_out, self.p, self, theta) for t in tasks]
-        chains = []
-        for c, chain in enumerate(self.chains):
-            v = mats[2 * c]
-            n, m = len(chain.states), len(chain.inputs)
-            Phi, Gam, Cc = _split(v, n, m, self.n_out)
-            rec = Recursion(Phi)
-            xs = []
-            for task, res in zip(tasks, results):
-                x = rec.run(task.U[:, chain.inputs] @ Gam.T)
-                res.Y += x @ Cc.T
-                xs.append(x)
-            chains.append((rec, Phi, Cc, xs))
-        vD, JD = mats[2 * len(self.chains): 2 * len(self.chains) + 2]
-        Dm = vD.reshape(self.n_inputs, self.n_out).T
-        for task, res in zip(tasks, results):
-            res.Y += task.U @ Dm.T
+        key = (theta.tobytes(), tuple(id(t) for t in tasks))
+        if self._states is not None and self._states[0] == key:
+            # the states at this point are known from a values-only call (an optimiser's trial point)
+            Ys, chains = self._states[1]
+            results = [TaskSensitivity(t.N, self.n_out, self.p, self, theta) for t in tasks]
+            for res, Y in zip(results, Ys):
+                res.Y = Y.copy()
+        else:
+            results, chains = self._states_along(theta, mats, tasks)
+            self._states = (key, ([r.Y.copy() for r in results], chains))
         if not order:
             return results
         for task, res in zip(tasks, results):
@@ -244,7 +257,7 @@ class WashoutSensitivity:
                 if order >= 2:
                     res._chains.append(_ChainState(c, chain.params, rec, Cc, dPhi, dC, x, S, U))
         if self._D_params:
-            pD = len(self._D_params)
+            JD = mats[2 * len(self.chains) + 1]
             for task, res in zip(tasks, results):
                 for i, gi in enumerate(self._D_params):
                     res.dY[:, :, gi] += task.U @ JD[:, i].reshape(self.n_inputs, self.n_out)
