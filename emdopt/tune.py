@@ -389,6 +389,7 @@ class TuningResult:
     n_variables: int
     n_constraints: int
     rounds: int
+    formulation: str = "numeric"
     nlp_tasks: list[str] = field(default_factory=list)
     motions: dict = field(default_factory=dict)
     """The plain simulator's motion history of the set along each task (the verification)."""
@@ -401,7 +402,7 @@ class TuningResult:
         return {"status": self.status, "iterations": self.iterations, "solve_time_s": self.solve_time_s,
                 "build_time_s": self.build_time_s, "starts": len(self.starts), "rounds": self.rounds,
                 "nlp_margin_m": self.nlp_margin_m, "variables": self.n_variables, "constraints": self.n_constraints,
-                "nlp_tasks": self.nlp_tasks,
+                "nlp_tasks": self.nlp_tasks, "formulation": self.formulation,
                 "start_log": [vars(s) for s in self.starts]}
 
 
@@ -539,7 +540,7 @@ def tune(config: TuningConfig, modes: Sequence[tuple[Eigenmode, float]], platfor
         def result() -> TuningResult:
             return TuningResult(washout, emd_cost(washout, modes, config.weights), status, iters, t_solve, t_build,
                                 all_starts, usage, limited, margin, problem.n_variables, problem.n_constraints, rnd,
-                                [histories[i].name for i in active], motions)
+                                problem.formulation, [histories[i].name for i in active], motions)
 
         if not failing:
             say(f"verified by the plain simulator: within limits on every task (round {rnd})")
