@@ -38,11 +38,12 @@ class Peak:
     usage: tuple[float, float] | None = None  # stroke fraction = a * g + b
 
 
-def describe(structure, platform, n_tasks: int, check_rates: bool, tilt_rate_limit: float,
+def describe(structure, platform, samples: Sequence[int], check_rates: bool, tilt_rate_limit: float,
              smoothing: float, room: float) -> list[Peak]:
-    """The constraints of a tuning problem, task by task."""
+    """The constraints of a tuning problem, task by task (``samples``: each task's length at the
+    NLP step; a difference needs more samples than its order)."""
     peaks: list[Peak] = []
-    for t in range(n_tasks):
+    for t, N in enumerate(samples):
         if isinstance(platform, HexapodPlatform):
             geo, j = platform.geometry, platform.jacks
             s_len = smoothing * room
@@ -53,9 +54,9 @@ def describe(structure, platform, n_tasks: int, check_rates: bool, tilt_rate_lim
                 peaks.append(Peak(t, ((N_OUT + i, -1.0),), 0, s_len, -j.min_length, True, False,
                                   (1 / down, neutral / down)))
             legs = tuple((N_OUT + i, s) for i in range(6) for s in (1.0, -1.0))
-            if check_rates and j.max_velocity is not None:
+            if check_rates and j.max_velocity is not None and N > 1:
                 peaks.append(Peak(t, legs, 1, smoothing * j.max_velocity, j.max_velocity, False, False))
-            if check_rates and j.max_acceleration is not None:
+            if check_rates and j.max_acceleration is not None and N > 2:
                 peaks.append(Peak(t, legs, 2, smoothing * j.max_acceleration, j.max_acceleration, False, False))
         else:
             for k, axis in enumerate(("x", "z", "theta")):

@@ -217,8 +217,8 @@ class TuningProblem:
         self.cost_function = ca.Function("cost", [P], [cost])
         inputs = [self._task_inputs(h) for h in self.histories]
         has_states = state_space(config.structure, params).A.shape[0] > 0
-        self.peaks = describe(config.structure, platform, len(inputs), config.check_rates, config.tilt_rate_limit,
-                              SMOOTHING, _room(platform)) if has_states else []
+        self.peaks = describe(config.structure, platform, [U.shape[0] for U in inputs], config.check_rates,
+                              config.tilt_rate_limit, SMOOTHING, _room(platform)) if has_states else []
         self.n_constraints = len(self.peaks)
         self.ubg = np.array([pk.upper for pk in self.peaks], dtype=float)
         self.lbg = np.full(self.ubg.shape, -np.inf)
