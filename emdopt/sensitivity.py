@@ -6,12 +6,13 @@ symbolic expression over every sample (the ``symbolic`` formulation of :mod:`emd
 second derivatives cost thousands of expression nodes per sample. Here the same quantities are
 computed exactly, but numerically:
 
-- the washout splits into independent filter chains (surge high-pass, tilt low-pass, pitch
-  high-pass, heave high-pass): connected components of its state matrix, each depending on a few
-  parameters only;
+- the washout splits into independent chains, the connected components of its state matrix (the
+  heave high-pass on its own; the surge high-pass with the pitch high-pass and the tilt low-pass
+  whose angle it compensates), each depending on some of the parameters only;
 - for each chain, its zero-order-hold matrices ``Phi, Gamma`` (the same truncated exponential series
-  as the symbolic formulation), their first and second parameter derivatives and those of the
-  output matrix come from a small CasADi function of the parameters (a few hundred nodes);
+  as the symbolic formulation) and the output matrix, with their first parameter derivatives, come
+  from a small CasADi function of the parameters; their second derivatives, only ever needed
+  contracted with weights, from another;
 - the chain's states obey ``x' = Phi x + Gamma u`` and their forward sensitivities
   ``S_i' = Phi S_i + (Phi_i x + Gamma_i u)``: linear recursions with a known forcing, run in the
   coordinates of the real Schur form of ``Phi`` (quasi-triangular), one first- or second-order
@@ -192,7 +193,6 @@ class WashoutSensitivity:
     def _derivatives(v: ca.SX, P: ca.SX, used: list[int]) -> list[ca.SX]:
         Pu = ca.vertcat(*[P[i] for i in used]) if used else ca.SX(0, 1)
         return [v, ca.jacobian(v, Pu)]
-
 
     def _states_along(self, theta: np.ndarray, mats: list, tasks: Sequence[TaskInput]):
         """The washout's states and outputs along each task."""
