@@ -62,6 +62,8 @@ CASES = {
     "moog-orders": (WashoutStructure(surge_order=2, heave_order=1, tilt=False, pitch=True), "moog-6dof2000e", True),
     # first-order surge with tilt, hexapod lengths only
     "srs-first-order": (WashoutStructure(surge_order=1, heave_order=2, tilt=True, pitch=False), "srs", False),
+    # no surge high-pass (tilt and pitch become separate chains), no heave
+    "srs-tilt-pitch": (WashoutStructure(surge_order=0, heave_order=0, tilt=True, pitch=True), "srs", True),
 }
 
 
