@@ -8,8 +8,10 @@ Build, then solve, then inspect:
   ``sum_m w_m sum_c w_c |y_s,c / y_v,c - 1|^2`` (gain and phase together), and the constraints are
   the platform's limits (leg lengths or axis excursions, with a margin) and the tilt-coordination
   rate along every task, simulated inside the NLP by an exact-in-the-limit discretisation of the
-  washout (truncated-series zero-order hold at ``step_s``). Exact first and second derivatives
-  come from CasADi; IPOPT solves it.
+  washout (truncated-series zero-order hold at ``step_s``). Exact first and second derivatives:
+  the cost's from CasADi, the constraints' from the sensitivity recursions of
+  :mod:`emdopt.sensitivity` (or, with the ``symbolic`` formulation, from CasADi too); IPOPT
+  solves it.
 - :func:`tune` runs it from several starts (the published sets and spread starts), re-checks the best
   set with the plain time simulator (:mod:`emdopt.motion`, rate limiter included, at the task's own
   step) and, if the discretisation let a limit slip, tightens the margin and solves again.
