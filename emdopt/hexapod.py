@@ -77,22 +77,30 @@ class HexapodGeometry:
         velocities : ndarray (..., 6) or None
         """
         x, z, theta = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (x, z, theta)))
-        lengths = np.stack(self.leg_lengths(x, z, theta, np.cos, np.sin, np.sqrt), axis=-1)
+        lx, ly, lz, qx, qz = self.leg_vectors(x, z, theta)
+        lengths = np.sqrt(lx * lx + ly * ly + lz * lz)
         if xd is None:
             return lengths, None
-        c, s = np.cos(theta)[..., None], np.sin(theta)[..., None]
         xd, zd, thetad = (np.broadcast_to(np.asarray(v, dtype=float), x.shape)[..., None] for v in (xd, zd, thetad))
-        px, pz = self.upper[:, 0], self.upper[:, 2]
-        rx, rz = self.reference_point[0], self.reference_point[2]
-        lx, ly, lz = self._leg_vector(x[..., None], z[..., None], c, s, px, self.upper[:, 1], pz,
-                                      self.lower[:, 0], self.lower[:, 1], self.lower[:, 2])
         # d/dt of the upper point: d' + omega x (R (p - r)), omega = (0, thetad, 0)
-        qx = c * (px - rx) + s * (pz - rz)
-        qz = -s * (px - rx) + c * (pz - rz)
         vx = xd + thetad * qz
         vz = zd - thetad * qx
         velocities = (lx * vx + lz * vz) / lengths
         return lengths, velocities
+
+    def leg_vectors(self, x, z, theta):
+        """Leg vectors from lower to upper gimbal, ``lx, ly, lz`` (..., 6) [m], and the upper gimbal
+        points relative to the reference point after the pitch rotation, ``qx, qz`` (..., 6) [m]
+        (``d qx / d theta = qz``, ``d qz / d theta = -qx``), for numpy poses of any shape."""
+        x, z, theta = (np.asarray(v, dtype=float) for v in (x, z, theta))
+        c, s = np.cos(theta)[..., None], np.sin(theta)[..., None]
+        px, pz = self.upper[:, 0], self.upper[:, 2]
+        rx, rz = self.reference_point[0], self.reference_point[2]
+        lx, ly, lz = self._leg_vector(x[..., None], z[..., None], c, s, px, self.upper[:, 1], pz,
+                                      self.lower[:, 0], self.lower[:, 1], self.lower[:, 2])
+        qx = c * (px - rx) + s * (pz - rz)
+        qz = -s * (px - rx) + c * (pz - rz)
+        return lx, np.broadcast_to(ly, lx.shape), lz, qx, qz
 
     def _leg_vector(self, x, z, c, s, px, py, pz, bx, by, bz):
         """Leg vector from lower to upper gimbal (any array type: numpy or CasADi)."""
@@ -106,8 +114,8 @@ class HexapodGeometry:
     def leg_lengths(self, x, z, theta, cos, sin, sqrt) -> list:
         """The six leg lengths [m] as a list, for any array type given its cos, sin and sqrt.
 
-        This is the one definition of the inverse kinematics: :meth:`legs` evaluates it with numpy,
-        the tuner with CasADi symbols.
+        This and :meth:`leg_vectors` (numpy, vectorised over the legs) share the one definition of
+        the inverse kinematics, :meth:`_leg_vector`; the tuner evaluates this with CasADi symbols.
         """
         c, s = cos(theta), sin(theta)
         out = []

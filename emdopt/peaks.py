@@ -104,30 +104,11 @@ def difference_adjoint(w: np.ndarray, order: int, h: float, N: int) -> np.ndarra
     return out
 
 
-def _leg_vectors(geometry, x: np.ndarray, z: np.ndarray, theta: np.ndarray):
-    c, s = np.cos(theta)[:, None], np.sin(theta)[:, None]
-    r = geometry.reference_point
-    a = geometry.upper[:, 0] - r[0]  # upper point relative to the reference point
-    b = geometry.upper[:, 2] - r[2]
-    qx, qz = c * a + s * b, -s * a + c * b  # rotated: d qx/d theta = qz, d qz/d theta = -qx
-    lx = x[:, None] + qx + (r[0] - geometry.lower[:, 0])
-    ly = geometry.upper[:, 1] - geometry.lower[:, 1]
-    lz = z[:, None] + qz + (r[2] - geometry.lower[:, 2])
-    return lx, ly, lz, qx, qz
-
-
-def leg_lengths(geometry, x: np.ndarray, z: np.ndarray, theta: np.ndarray) -> np.ndarray:
-    """Leg lengths (N x 6) for poses (x, z, theta): the inverse kinematics of
-    :meth:`emdopt.hexapod.HexapodGeometry.leg_lengths`, vectorised over the legs."""
-    lx, ly, lz, _, _ = _leg_vectors(geometry, x, z, theta)
-    return np.sqrt(lx * lx + ly * ly + lz * lz)
-
-
 def leg_derivatives(geometry, x: np.ndarray, z: np.ndarray, theta: np.ndarray):
     """Leg lengths (N x 6) with their gradients (N x 6 x 3) with respect to the pose (x, z, theta)
-    of the reference point, differentiated by hand, and a :class:`LegCurvature` for their
-    Hessians."""
-    lx, ly, lz, qx, qz = _leg_vectors(geometry, x, z, theta)
+    of the reference point (:meth:`emdopt.hexapod.HexapodGeometry.leg_vectors` differentiated by
+    hand), and a :class:`LegCurvature` for their Hessians."""
+    lx, ly, lz, qx, qz = geometry.leg_vectors(x, z, theta)
     L = np.sqrt(lx * lx + ly * ly + lz * lz)
     # d lx = (1, 0, qz), d lz = (0, 1, -qx); d2 lx / d theta2 = -qx, d2 lz / d theta2 = -qz
     grad = np.stack([lx, lz, lx * qz - lz * qx], axis=-1) / L[..., None]
@@ -243,7 +224,7 @@ class NumericPeaks:
             if self.geometry is None:
                 r.S, r.dS, r.legs = Y, r.dY, None
             elif not order:
-                r.S = np.concatenate([Y, leg_lengths(self.geometry, Y[:, 0], Y[:, 1], Y[:, 2])], axis=1)
+                r.S = np.concatenate([Y, self.geometry.legs(Y[:, 0], Y[:, 1], Y[:, 2])[0]], axis=1)
             else:
                 L, JL, curvature = leg_derivatives(self.geometry, Y[:, 0], Y[:, 1], Y[:, 2])
                 r.S = np.concatenate([Y, L], axis=1)

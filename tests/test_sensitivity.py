@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from emdopt.config import get_platform, get_task, get_tuning, get_washout
-from emdopt.peaks import leg_derivatives, leg_lengths
+from emdopt.peaks import leg_derivatives
 from emdopt.sensitivity import Recursion
 from emdopt.tasks import run_task
 from emdopt.tune import SolverSettings, TuningProblem, start_points
@@ -46,7 +46,7 @@ def test_leg_derivatives_match_automatic_differentiation():
     poses = rng.uniform([-0.5, -0.4, -0.3], [0.5, 0.4, 0.3], (20, 3))
     Ln, G, curvature = leg_derivatives(geo, poses[:, 0], poses[:, 1], poses[:, 2])
     H = curvature.full()
-    assert np.allclose(leg_lengths(geo, poses[:, 0], poses[:, 1], poses[:, 2]), Ln, rtol=0, atol=1e-14)
+    assert np.allclose(geo.legs(poses[:, 0], poses[:, 1], poses[:, 2])[0], Ln, rtol=0, atol=1e-14)
     for k, pose in enumerate(poses):
         out = [np.array(o) for o in f(pose)]
         assert np.allclose(Ln[k], out[0].ravel(), rtol=0, atol=1e-13)
