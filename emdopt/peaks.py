@@ -45,10 +45,10 @@ def describe(structure, platform, samples: Sequence[int], check_rates: bool, til
     peaks: list[Peak] = []
     for t, N in enumerate(samples):
         if isinstance(platform, HexapodPlatform):
-            geo, j = platform.geometry, platform.jacks
+            j, neutrals = platform.jacks, platform.geometry.neutral_lengths()
             s_len = smoothing * room
             for i in range(6):
-                neutral = float(geo.neutral_lengths()[i])
+                neutral = float(neutrals[i])
                 up, down = j.max_length - neutral, neutral - j.min_length
                 peaks.append(Peak(t, ((N_OUT + i, 1.0),), 0, s_len, j.max_length, True, False, (1 / up, -neutral / up)))
                 peaks.append(Peak(t, ((N_OUT + i, -1.0),), 0, s_len, -j.min_length, True, False,
@@ -218,6 +218,7 @@ class NumericPeaks:
             return
         self.evaluations += 1
         order = 2 if order >= 1 else 0  # the Hessian nearly always follows the Jacobian at a point
+        known = key == self._key  # the peaks here are known from a values-only call (a trial point)
         res = self.sens.evaluate(theta, self.tasks, order)
         for r in res:
             Y = r.Y
@@ -230,24 +231,26 @@ class NumericPeaks:
                 r.S = np.concatenate([Y, L], axis=1)
                 r.dS = np.concatenate([r.dY, np.matmul(JL, r.dY[:, 0:3, :])], axis=1)
                 r.legs = (JL, curvature)
-        g = np.empty(len(self.peaks))
+        if known:
+            g, pis = self._g, self._pi
+        else:
+            g, pis = np.empty(len(self.peaks)), []
+            for gr in self.groups:
+                V = difference(res[gr.task].S[:, gr.cols] * gr.signs, gr.diff, self.h)  # (K, columns)
+                top = np.maximum.reduceat(V.max(axis=0), gr.starts)
+                e = np.exp((V - top[gr.row_of]) / gr.smooth[gr.row_of])
+                tot = np.add.reduceat(e.sum(axis=0), gr.starts)
+                g[gr.rows] = top + gr.smooth * np.log(tot)
+                pis.append(e / tot[gr.row_of])  # softmax weights of each row over its samples and terms
         J = np.zeros((len(self.peaks), self.p)) if order else None
-        self._pi, self._dV = [], []
-        for gr in self.groups:
-            r = res[gr.task]
-            V = difference(r.S[:, gr.cols] * gr.signs, gr.diff, self.h)  # (K, columns)
-            top = np.maximum.reduceat(V.max(axis=0), gr.starts)
-            sm = gr.smooth[gr.row_of]
-            e = np.exp((V - top[gr.row_of]) / sm)
-            tot = np.add.reduceat(e.sum(axis=0), gr.starts)
-            g[gr.rows] = top + gr.smooth * np.log(tot)
-            if order:
-                pi = e / tot[gr.row_of]  # softmax weights of each row over its samples and terms
+        self._pi, self._dV = pis, []
+        if order:
+            for gr, pi in zip(self.groups, pis):
+                r = res[gr.task]
                 # gradient: sum_k pi_k dV_k = sum_k (D^T pi)_k sign dS_k
                 dV = difference(r.dS[:, gr.cols, :] * gr.signs[None, :, None], gr.diff, self.h)  # (K, cols, p)
                 Jc = np.matmul(pi.T[:, None, :], dV.transpose(1, 0, 2))[:, 0, :]
                 J[gr.rows] = np.add.reduceat(Jc, gr.starts, axis=0)
-                self._pi.append(pi)
                 self._dV.append(dV)
         self._res, self._g, self._J = res, g, J
         self._key, self._order = key, order

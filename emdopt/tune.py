@@ -285,7 +285,7 @@ class TuningProblem:
         self._callbacks = [jac, G, JG, GF, HL]
         x = ca.MX.sym("p", n)
         gx = G(x)
-        f = ca.Function("cost", [P], [cost])(x) + ca.dot(ca.DM(tie), gx) + tie0
+        f = self.cost_function(x) + ca.dot(ca.DM(tie), gx) + tie0
         opts = dict(self.settings.ipopt_options())
         opts.update({"jac_g": JG, "grad_f": GF, "hess_lag": HL})
         return ca.nlpsol("tune", "ipopt", {"x": x, "f": f, "g": gx}, opts)
