@@ -183,9 +183,9 @@ class TuningProblem:
     margin_m : float, optional
         Margin on the length limits inside the NLP [m] (default: the config's).
     formulation : {"numeric", "symbolic"}, optional
-        Default: the settings'. How the workspace constraints and their exact derivatives are computed: ``numeric``
-        (default) by the sensitivity recursions of :mod:`emdopt.sensitivity`, evaluated with FFT
-        convolutions and handed to IPOPT as CasADi callbacks; ``symbolic`` as one CasADi
+        How the workspace constraints and their exact derivatives are computed (default: the
+        settings'): ``numeric`` by the sensitivity recursions of :mod:`emdopt.sensitivity`, run in
+        Schur coordinates by ``lfilter`` and handed to IPOPT as CasADi callbacks; ``symbolic`` as one CasADi
         expression over every sample, differentiated by CasADi (slow to build and to evaluate
         on long tasks; kept as the reference the numeric one is checked against).
     """
