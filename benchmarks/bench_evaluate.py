@@ -17,7 +17,7 @@ import time
 
 import numpy as np
 
-from emdopt.config import get_vehicle, get_washout
+from emdopt.io.config import get_vehicle, get_washout
 from emdopt.constants import GRAVITY
 from emdopt.emd import distortion_ratios, eigenmodes, select_mode
 from emdopt.vehicle import build_model

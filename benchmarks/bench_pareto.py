@@ -15,7 +15,7 @@ import time
 
 import numpy as np
 
-from emdopt.config import get_platform, get_task, get_tuning, get_vehicle, get_washout
+from emdopt.io.config import get_platform, get_task, get_tuning, get_vehicle, get_washout
 from emdopt.emd import eigenmodes, select_mode
 from emdopt.pareto import default_range, pareto_front
 from emdopt.tasks import run_task

@@ -48,7 +48,7 @@ from dataclasses import replace
 import numpy as np
 from scipy.optimize import NonlinearConstraint, differential_evolution, minimize
 
-from emdopt.config import get_platform, get_task, get_tuning, get_vehicle, get_washout
+from emdopt.io.config import get_platform, get_task, get_tuning, get_vehicle, get_washout
 from emdopt.emd import eigenmodes, select_mode
 from emdopt.tasks import Task, run_task
 from emdopt.tuning.tune import SolverSettings, TuningProblem, start_points

@@ -15,7 +15,7 @@ import time
 import numpy as np
 from scipy import signal
 
-from emdopt.config import get_platform, get_task, get_vehicle, get_washout
+from emdopt.io.config import get_platform, get_task, get_vehicle, get_washout
 from emdopt.motion import simulate_washout
 from emdopt.platform import Pose, workspace_usage
 from emdopt.tasks import Task, run_task

@@ -2,7 +2,7 @@
 
 Every shipped task file may declare the vehicles and trims it applies to (``applies_to:``,
 :class:`emdopt.tasks.AppliesTo`; schema in configs/tasks/README.md). This module reads the shipped
-task files (it sits at the configuration edge, beside :mod:`emdopt.config`) and answers two
+task files (it sits at the configuration edge, beside :mod:`emdopt.io.config`) and answers two
 questions: which tasks apply to a vehicle at a trim (:func:`applicable_tasks`), and which tasks a
 tuning problem flies when its own tasks do not apply (:func:`default_tasks`).
 """
@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from typing import Sequence
 
-from .config import available, get_task
+from .io.config import available, get_task
 from .tasks import Task, check_applies, vehicle_text
 
 DEFAULT_TASKS: tuple[tuple[str, ...], ...] = (

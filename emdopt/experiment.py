@@ -77,7 +77,7 @@ def _short(text: str, n: int = 200) -> str:
 def _read_text(source) -> tuple[str, str]:
     """The text of a log and its name for messages; a path must be a regular file of at most
     :data:`MAX_BYTES` (a device such as /dev/zero or a FIFO is refused before it is opened)."""
-    from ._io import read_bounded
+    from .io.files import read_bounded
 
     path = resolve_source(source)
     name = _short(str(path))

@@ -503,21 +503,21 @@ def perceived_error_summary(history: PerceivedHistory) -> dict[str, dict[str, fl
 
 def available_perception() -> list[str]:
     """Names of the shipped perception models."""
-    from .config import available
+    from .io.config import available
 
     return available("perception")
 
 
 def get_perception(name_or_path: str | os.PathLike = DEFAULT_PERCEPTION) -> PerceptionModel:
     """Load a perception model by shipped name (``telban-cardullo``) or YAML file path."""
-    from .config import resolve
+    from .io.config import resolve
 
     return load_perception(resolve("perception", name_or_path))
 
 
 def load_perception(path: str | os.PathLike) -> PerceptionModel:
     """Read and validate a perception file (schema documented in configs/perception/README.md)."""
-    from .config import Checker, load_yaml
+    from .io.config import Checker, load_yaml
 
     ck = Checker(path)
     doc = ck.mapping(load_yaml(path), "")

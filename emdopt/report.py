@@ -270,7 +270,7 @@ def write_report(directory: str | os.PathLike, html_text: str, command: str = ""
 
     The folder then holds ``report.html`` and ``manifest.json`` only (files of an earlier run are
     removed); a folder that is not empty and was not written by emdopt is refused. See
-    :class:`emdopt.outdir.OutputFolder`.
+    :class:`emdopt.io.outdir.OutputFolder`.
 
     Parameters
     ----------
@@ -281,7 +281,7 @@ def write_report(directory: str | os.PathLike, html_text: str, command: str = ""
     command : str
         The command line recorded in the manifest.
     """
-    from .outdir import OutputFolder
+    from .io.outdir import OutputFolder
 
     with OutputFolder(directory, command=command) as out:
         return out.write_text("report.html", html_text)

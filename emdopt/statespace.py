@@ -317,7 +317,7 @@ def load_statespace_vehicle(path: str | os.PathLike) -> StateSpaceVehicle:
 
     Errors are one line ``FILE:LINE: KEY: problem`` (:class:`emdopt.errors.ConfigError`).
     """
-    from .config import Checker, load_yaml  # config dispatches to this module: import at call time
+    from .io.config import Checker, load_yaml  # config dispatches to this module: import at call time
 
     ck = Checker(path)
     doc = ck.mapping(load_yaml(path), "")

@@ -119,7 +119,7 @@ def load_sweep(path: str | os.PathLike) -> Sweep:
     ------
     ConfigError
     """
-    from .config import Checker, load_yaml
+    from .io.config import Checker, load_yaml
 
     path = Path(path)
     ck = Checker(path)
@@ -190,7 +190,7 @@ def load_sweep(path: str | os.PathLike) -> Sweep:
 
 def _entry(ck, m: Mapping, prefix: str, folder: Path, lines: Mapping[str, int | None] | None = None) -> dict:
     """The validated case keys of one mapping (names resolved; relative file paths made absolute)."""
-    from .config import resolve
+    from .io.config import resolve
 
     out = {}
     line_of = (lambda k: lines[k]) if lines else (lambda k: ck.line_of(m, k))
@@ -251,7 +251,7 @@ def _plain(v: Any) -> Any:
 
 def _check_tuning(ck, tuning: str, overrides: Mapping, where: str, line: int | None):
     """The TuningConfig of a tuning file with overrides; an error names the sweep file and line."""
-    from .config import load_tuning
+    from .io.config import load_tuning
 
     with tempfile.TemporaryDirectory(prefix="emdopt-sweep-") as tmp:
         f = _tuning_file(Path(tmp), tuning, overrides, None)
@@ -267,7 +267,7 @@ def _tuning_file(folder: Path, tuning: str, overrides: Mapping, washout) -> Path
     fixed at the washout set's values) into ``folder``; return its path."""
     import yaml
 
-    from .config import resolve
+    from .io.config import resolve
 
     doc = yaml.safe_load(resolve("tuning", tuning).read_text(encoding="utf-8"))
     doc.update({k: _plain(v) for k, v in overrides.items()})
@@ -348,7 +348,7 @@ def _tune_json(inputs: Mapping, overrides: Mapping) -> dict:
 
     washout = None
     if inputs["action"] == "evaluate":
-        from .config import get_washout
+        from .io.config import get_washout
 
         washout = get_washout(inputs["washout"])
     with tempfile.TemporaryDirectory(prefix="emdopt-case-") as tmp:
@@ -404,7 +404,7 @@ def _cell(v: Any) -> str:
 
 
 def _json_row(row: Mapping) -> str:
-    from ._io import json_ready
+    from .io.files import json_ready
 
     return json.dumps(json_ready(dict(row)), sort_keys=False)
 
@@ -461,7 +461,7 @@ class ResultsTable:
         self._rewrite(list(rows))
 
     def _rewrite(self, rows: list) -> None:
-        from ._io import atomic_write
+        from .io.files import atomic_write
 
         def write_csv(fh):
             w = csv.writer(fh)

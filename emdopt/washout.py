@@ -289,8 +289,8 @@ class Washout:
         str
             The YAML text.
         """
-        from ._io import write_text
-        from .config import washout_to_yaml
+        from .io.files import write_text
+        from .io.config import washout_to_yaml
 
         text = washout_to_yaml(self, comment)
         if path is not None:

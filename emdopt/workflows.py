@@ -47,35 +47,35 @@ def load_vehicle(name_or_path):
     """A vehicle (:class:`emdopt.vehicle.Vehicle`) by shipped name (``ch47``) or YAML file path.
 
     Raises :class:`~emdopt.errors.ConfigError` (a ValueError) naming file, key and problem."""
-    from .config import get_vehicle
+    from .io.config import get_vehicle
 
     return get_vehicle(name_or_path)
 
 
 def load_washout(name_or_path):
     """A washout set (:class:`emdopt.washout.Washout`) by shipped name (``emd-ch47``) or YAML path."""
-    from .config import get_washout
+    from .io.config import get_washout
 
     return get_washout(name_or_path)
 
 
 def load_platform(name_or_path):
     """A motion platform (hexapod or box) by shipped name (``srs``) or YAML path."""
-    from .config import get_platform
+    from .io.config import get_platform
 
     return get_platform(name_or_path)
 
 
 def load_task(name_or_path):
     """A task (:class:`emdopt.tasks.Task`) by shipped name (``accel-decel``) or YAML path."""
-    from .config import get_task
+    from .io.config import get_task
 
     return get_task(name_or_path)
 
 
 def load_tuning(name_or_path="default"):
     """A tuning problem (:class:`emdopt.tuning.tune.TuningConfig`) by shipped name (``default``) or YAML path."""
-    from .config import get_tuning
+    from .io.config import get_tuning
 
     return get_tuning(name_or_path)
 
@@ -311,7 +311,7 @@ class Evaluation:
 
     def to_dict(self) -> dict:
         """``{vehicle, trim_kt, scas, mode, mode_choice, ill_conditioned_rule, sets: {NAME: record}}``."""
-        from ._io import json_ready
+        from .io.files import json_ready
         from .emd import ILL_CONDITIONED_RULE
 
         results = self.records
@@ -392,7 +392,7 @@ def evaluate(vehicle=DEFAULT_VEHICLE, washouts=None, trim_kt: float | None = Non
 
 def default_margin() -> float:
     """The margin [m] workspace checks use unless told otherwise: the default tuning problem's."""
-    from .config import get_tuning
+    from .io.config import get_tuning
 
     return get_tuning("default").margin_m
 
@@ -457,7 +457,7 @@ class Histories(dict):
         """Write the histories as CSV (one column each, 17 significant digits), atomically; returns the path."""
         import numpy as np
 
-        from ._io import write_csv
+        from .io.files import write_csv
 
         names = list(self)
         return write_csv(path, names, np.column_stack([self[n] for n in names]) if names else np.zeros((0, 0)))
@@ -485,7 +485,7 @@ class WorkspaceResult:
         return float(self.record["max_stroke_fraction"])
 
     def to_dict(self) -> dict:
-        from ._io import json_ready
+        from .io.files import json_ready
 
         return json_ready(self.record)
 
@@ -596,7 +596,7 @@ class TuneResult:
         return self.result.timing_dict()
 
     def to_dict(self) -> dict:
-        from ._io import json_ready
+        from .io.files import json_ready
 
         return json_ready(self.doc)
 
@@ -607,7 +607,7 @@ def tune_model(vehicle, model, config, platform, tasks: Sequence | None = None, 
     """:func:`tune` on a model already built, a tuning problem and a platform already loaded (the
     command's path). ``tasks``: names or paths replacing the problem's; ``notify(kind, text)``
     receives each note and warning (``kind`` ``"note"`` or ``"warning"``) as it arises."""
-    from .config import get_task, get_washout
+    from .io.config import get_task, get_washout
     from .defaults import default_tasks, tuning_tasks
     from .emd import check_band, choose_mode, eigenmodes
     from .perception import get_perception

@@ -8,7 +8,7 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 
 import pytest
 
-from emdopt.config import available, get_vehicle, get_washout
+from emdopt.io.config import available, get_vehicle, get_washout
 from emdopt.emd import eigenmodes, select_mode
 from emdopt.vehicle import build_model
 

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from emdopt.config import available, get_task, get_vehicle
+from emdopt.io.config import available, get_task, get_vehicle
 from emdopt.constants import KNOT
 from emdopt.defaults import DEFAULT_TASKS, applicable_tasks, default_tasks, tuning_tasks
 from emdopt.emd import eigenmodes

@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 
 from emdopt.cli import main
-from emdopt.config import resolve
+from emdopt.io.config import resolve
 
 BIG_INT = "1" + "0" * 400
 HUGE_INT = "7" * 5000  # beyond Python's 4300-digit limit of int() on text
@@ -313,7 +313,7 @@ def test_bad_option(capsys, cwd, make, needle):
 
 
 def test_internal_error_is_one_line_exit_3(capsys, monkeypatch):
-    import emdopt.commands.modes as modes
+    import emdopt.cli.modes as modes
 
     def broken(args):
         raise KeyError("boom")
@@ -335,7 +335,7 @@ def test_internal_error_is_one_line_exit_3(capsys, monkeypatch):
     (NotADirectoryError(20, "Not a directory", "/dev/null/x"), 2, "/dev/null/x: Not a directory"),
 ], ids=["memory", "recursion", "os-error"])
 def test_resource_errors(capsys, monkeypatch, exc, code, text):
-    import emdopt.commands.modes as modes
+    import emdopt.cli.modes as modes
 
     def broken(args):
         raise exc

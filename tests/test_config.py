@@ -6,7 +6,7 @@ import textwrap
 
 import pytest
 
-from emdopt.config import available, get_vehicle, get_washout, load_vehicle, load_washout, washout_to_yaml
+from emdopt.io.config import available, get_vehicle, get_washout, load_vehicle, load_washout, washout_to_yaml
 from emdopt.errors import ConfigError
 
 GOOD_WASHOUT = """\
@@ -109,7 +109,7 @@ def test_error_names_the_line(tmp_path):
 
 @pytest.fixture(scope="module")
 def vehicle_text():
-    from emdopt.config import resolve
+    from emdopt.io.config import resolve
 
     return resolve("vehicles", "ch47").read_text()
 
@@ -169,7 +169,7 @@ TUNING_CASES = [
 
 @pytest.mark.parametrize("edit,message", [c[1:] for c in TUNING_CASES], ids=[c[0] for c in TUNING_CASES])
 def test_malformed_tuning(tmp_path, edit, message):
-    from emdopt.config import load_tuning, resolve
+    from emdopt.io.config import load_tuning, resolve
 
     p = tmp_path / "t.yaml"
     p.write_text(_edit(resolve("tuning", "default").read_text(), *edit))
@@ -179,7 +179,7 @@ def test_malformed_tuning(tmp_path, edit, message):
 
 
 def test_tuning_channels_switch_off():
-    from emdopt.config import load_tuning, resolve
+    from emdopt.io.config import load_tuning, resolve
 
     import pathlib
     import tempfile

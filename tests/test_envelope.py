@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from emdopt.cli import main
-from emdopt.config import available, get_platform, get_task, get_tuning, get_vehicle, get_washout, load_tuning
+from emdopt.io.config import available, get_platform, get_task, get_tuning, get_vehicle, get_washout, load_tuning
 from emdopt.emd import choose_mode, eigenmodes
-from emdopt.commands._envelope import envelope_table
+from emdopt.cli._envelope import envelope_table
 from emdopt.tuning.envelope import EnvelopeConfig, TrimCase, evaluated_cost, tune_envelope
 from emdopt.errors import ConfigError
 from emdopt.motion import simulate_washout

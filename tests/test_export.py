@@ -15,7 +15,7 @@ import yaml
 from scipy import signal
 
 from emdopt.cli import main
-from emdopt.config import available
+from emdopt.io.config import available
 from emdopt.errors import ConfigError
 from emdopt.export import DiscreteWashout, export_c, export_discrete, export_statespace
 from emdopt.motion import simulate_washout
@@ -34,7 +34,7 @@ POSE = ("x_s", "z_s", "theta_s", "xd_s", "zd_s")
 
 @pytest.fixture(scope="module")
 def accel_decel(model20):
-    from emdopt.config import get_task
+    from emdopt.io.config import get_task
     from emdopt.tasks import run_task
 
     return run_task(get_task("accel-decel"), model20)  # the task's own 100 Hz step

@@ -8,8 +8,8 @@ import time
 import numpy as np
 import pytest
 
-from emdopt._io import STALE_AFTER_S, atomic_write, write_text
-from emdopt.config import get_platform, get_task, get_washout
+from emdopt.io.files import STALE_AFTER_S, atomic_write, write_text
+from emdopt.io.config import get_platform, get_task, get_washout
 from emdopt.errors import ConfigError
 from emdopt.motion import simulate_washout
 from emdopt.platform import Pose, workspace_usage

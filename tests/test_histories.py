@@ -8,9 +8,9 @@ import csv
 import numpy as np
 import pytest
 
-from emdopt._io import write_csv
+from emdopt.io.files import write_csv
 from emdopt.cli import main
-from emdopt.config import get_platform, get_task, get_tuning, get_washout
+from emdopt.io.config import get_platform, get_task, get_tuning, get_washout
 from emdopt.emd import eigenmodes, select_mode
 from emdopt.motion import simulate_washout
 from emdopt.platform import HISTORY_COLUMNS, motion_table, workspace_usage

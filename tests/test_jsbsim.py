@@ -11,7 +11,7 @@ import pytest
 import yaml
 
 from emdopt.cli import main
-from emdopt.config import config_root
+from emdopt.io.config import config_root
 from emdopt.statespace import load_statespace_vehicle
 
 try:

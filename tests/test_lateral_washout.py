@@ -9,7 +9,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from emdopt.config import available, get_washout, load_washout, washout_to_yaml
+from emdopt.io.config import available, get_washout, load_washout, washout_to_yaml
 from emdopt.constants import GRAVITY
 from emdopt.emd import distortion, distortion_one_go, eigenmodes
 from emdopt.errors import ConfigError

@@ -74,7 +74,7 @@ def test_tune_equals_the_command(capsys, tmp_path):
     text = res.washout.to_yaml(path, comment="test")
     back = emdopt.load_washout(path)
     assert path.read_text() == text
-    # the file keeps 10 significant digits of each parameter (emdopt.config.washout_to_yaml)
+    # the file keeps 10 significant digits of each parameter (emdopt.io.config.washout_to_yaml)
     assert back.params == {k: float(f"{v:.10g}") for k, v in res.washout.params.items()}
     back.to_yaml(tmp_path / "again.yaml")
     again = emdopt.load_washout(tmp_path / "again.yaml")

@@ -8,7 +8,7 @@ from dataclasses import replace
 
 import pytest
 
-from emdopt.config import get_platform, get_task, get_tuning, get_washout
+from emdopt.io.config import get_platform, get_task, get_tuning, get_washout
 from emdopt.errors import InfeasibleError, SolverError
 from emdopt.motion import simulate_washout
 from emdopt.platform import AxisLimits, BoxPlatform, workspace_usage

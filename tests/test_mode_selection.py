@@ -184,7 +184,7 @@ def test_modes_text_names_rule_band_and_rejected(capsys):
 
 
 def test_resolve_mode_uses_the_band(model20):
-    from emdopt.commands._common import resolve_mode
+    from emdopt.cli._common import resolve_mode
 
     modes = eigenmodes(model20)
     narrow = resolve_mode(SimpleNamespace(mode="fastest", band=[0.5, 2.0]), model20)

@@ -69,7 +69,7 @@ def test_tilt_rate_limit_holds(washouts):
 
 
 def test_starts_at_rest_in_neutral(washouts, model20):
-    from emdopt.config import get_task
+    from emdopt.io.config import get_task
     from emdopt.tasks import run_task
 
     h = run_task(get_task("accel-decel").with_timing(step_s=0.05), model20)

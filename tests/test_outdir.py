@@ -20,13 +20,13 @@ from pathlib import Path
 
 import pytest
 
-from emdopt import outdir
+from emdopt.io import outdir
 from emdopt.errors import ConfigError
-from emdopt.outdir import MANIFEST, OutputFolder, check_output_file, check_output_folder, verify_output_folder
+from emdopt.io.outdir import MANIFEST, OutputFolder, check_output_file, check_output_folder, verify_output_folder
 
 WRITER = textwrap.dedent("""
     import sys, time
-    from emdopt.outdir import OutputFolder
+    from emdopt.io.outdir import OutputFolder
 
     target, tag, names, pause = sys.argv[1], sys.argv[2], sys.argv[3].split(","), float(sys.argv[4])
     with OutputFolder(target, command=f"writer {tag}") as out:

@@ -12,7 +12,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from emdopt.config import get_platform, get_task, get_tuning, get_washout
+from emdopt.io.config import get_platform, get_task, get_tuning, get_washout
 from emdopt.errors import ConfigError
 from emdopt.motion import simulate_washout
 from emdopt.pareto import FrontPoint, knee, pareto_front, plot_front, room, scale_platform

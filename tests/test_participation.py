@@ -98,7 +98,7 @@ def test_mpf_of_the_excited_fastest_mode(model20, fastest_mode):
 
 def test_mpf_from_a_task_history(model20, fastest_mode):
     tasks = pytest.importorskip("emdopt.tasks")
-    from emdopt.config import get_task
+    from emdopt.io.config import get_task
 
     history = tasks.run_task(get_task("mode-excitation"), model20)
     p = mode_participation(model20, history)
@@ -222,7 +222,7 @@ def test_evaluate_mode_mpf(capsys, fastest_mode):
 def test_resolve_mode_defaults(model20):
     from types import SimpleNamespace
 
-    from emdopt.commands._common import resolve_mode
+    from emdopt.cli._common import resolve_mode
 
     assert resolve_mode(SimpleNamespace(mode="fastest"), model20).index == select_mode(eigenmodes(model20)).index
     assert resolve_mode(SimpleNamespace(mode="3"), model20).index == 3

@@ -11,7 +11,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from emdopt.config import get_platform, get_task, get_tuning, get_washout, load_tuning
+from emdopt.io.config import get_platform, get_task, get_tuning, get_washout, load_tuning
 from emdopt.errors import ConfigError
 from emdopt.perception import get_perception, task_perceived_error
 from emdopt.sinacori import sinacori
@@ -153,7 +153,7 @@ def test_fidelity_constraint_is_met(setup):
 def test_tuning_file_keys(tmp_path):
     import yaml
 
-    from emdopt.config import config_root
+    from emdopt.io.config import config_root
 
     base = yaml.safe_load((config_root() / "tuning" / "default.yaml").read_text())
     good = dict(base, fidelity={"q": "medium"}, objective={"modal": 1.0, "task": 0.5},
@@ -201,7 +201,7 @@ def test_tune_cli_writes_perceived_figure_and_json(tmp_path, capsys):
     import json
 
     from emdopt.cli import main
-    from emdopt.config import resolve
+    from emdopt.io.config import resolve
 
     tuning = tmp_path / "quick.yaml"
     tuning.write_text(resolve("tuning", "default").read_text().replace("tasks: [accel-decel, mode-excitation]",

@@ -313,7 +313,7 @@ def test_unity_task_has_no_perceived_error(models):
 
 
 def test_task_perceived_error_of_a_washout(models, washouts, model20):
-    from emdopt.config import get_task
+    from emdopt.io.config import get_task
     from emdopt.tasks import run_task
 
     history = run_task(get_task("mode-excitation"), model20)

@@ -7,7 +7,7 @@ import pytest
 from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 
-from emdopt.config import available, get_platform, load_platform
+from emdopt.io.config import available, get_platform, load_platform
 from emdopt.errors import ConfigError
 from emdopt.platform import Pose, workspace_usage
 
@@ -150,7 +150,7 @@ def test_box_ranges(tmp_path, axes, message):
 
 
 def test_shipped_platforms_within_the_bounds():
-    from emdopt.config import MAX_PLATFORM_SIZE_M
+    from emdopt.io.config import MAX_PLATFORM_SIZE_M
 
     for name in available("platforms"):
         platform = get_platform(name)

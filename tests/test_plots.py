@@ -7,7 +7,7 @@ import pytest
 from matplotlib import image as mpimg
 from matplotlib.figure import Figure
 
-from emdopt._io import save_figure
+from emdopt.io.files import save_figure
 from emdopt.cli import main
 from emdopt.emd import distortion
 from conftest import without_stability

@@ -9,7 +9,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from emdopt.config import get_platform, get_task, get_tuning, get_washout
+from emdopt.io.config import get_platform, get_task, get_tuning, get_washout
 from emdopt.tuning.peaks import leg_derivatives
 from emdopt.tuning.sensitivity import Recursion
 from emdopt.tasks import run_task

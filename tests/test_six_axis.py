@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from emdopt.cli import main
-from emdopt.config import config_root, get_vehicle
+from emdopt.io.config import config_root, get_vehicle
 from emdopt.emd import eigenmodes, mode_coupling, name_mode
 from emdopt.errors import ConfigError
 from emdopt.statespace import StateSpaceVehicle, load_statespace_vehicle

@@ -10,8 +10,8 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from emdopt.commands._common import flush_warnings, load_model
-from emdopt.config import get_vehicle, load_vehicle, resolve
+from emdopt.cli._common import flush_warnings, load_model
+from emdopt.io.config import get_vehicle, load_vehicle, resolve
 from emdopt.emd import eigenmodes
 from emdopt.stability import stability_note, stability_record, unstable_modes
 from emdopt.vehicle import build_model

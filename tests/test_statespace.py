@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from emdopt.config import config_root
+from emdopt.io.config import config_root
 from emdopt.errors import ConfigError
 from emdopt.statespace import StateSpaceVehicle, load_statespace_vehicle, statespace_yaml
 from emdopt.vehicle import OUTPUTS, airframe_matrices, build_model
@@ -141,7 +141,7 @@ def test_yaml_round_trip(tmp_path, name):
 def test_emd_two_methods_agree_on_737():
     # the EMD of a state-space vehicle: the eigenvector-and-H(lambda) method and the one-go
     # eigen-decomposition of vehicle + washout give the same distortion
-    from emdopt.config import get_washout
+    from emdopt.io.config import get_washout
     from emdopt.emd import distortion, distortion_one_go, eigenmodes, select_mode
 
     m = load_statespace_vehicle(_path("737")).build_model()

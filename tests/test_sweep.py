@@ -63,7 +63,7 @@ def test_expansion_order(small):
 def test_rows_agree_with_the_library(small, model20, fastest_mode):
     """The evaluation rows against emd_cost and verify called directly; the tune rows re-simulated
     by the plain simulator with their own parameters."""
-    from emdopt.config import get_platform, get_task, get_tuning, get_washout
+    from emdopt.io.config import get_platform, get_task, get_tuning, get_washout
     from emdopt.motion import simulate_washout
     from emdopt.platform import workspace_usage
     from emdopt.tasks import run_task
@@ -225,7 +225,7 @@ def test_cli_json_rows(tmp_path, capsys):
 
 
 def test_example_sweep_loads():
-    from emdopt.config import config_root
+    from emdopt.io.config import config_root
 
     sweep = load_sweep(config_root() / "sweeps" / "example.yaml")
     assert len(sweep.cases) == 4 * 3 * 2

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from emdopt.config import available, get_task, load_task
+from emdopt.io.config import available, get_task, load_task
 from emdopt.constants import KNOT
 from emdopt.emd import eigenmodes, select_mode
 from emdopt.errors import ConfigError, TaskValidityError

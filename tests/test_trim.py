@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from emdopt.config import load_vehicle
+from emdopt.io.config import load_vehicle
 from emdopt.errors import ConfigError
 from emdopt.vehicle import STABILITY_REQUIRED, airframe_matrices, build_model
 

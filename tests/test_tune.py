@@ -9,7 +9,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from emdopt.config import get_platform, get_task, get_tuning, get_washout
+from emdopt.io.config import get_platform, get_task, get_tuning, get_washout
 from emdopt.emd import distortion
 from emdopt.errors import InfeasibleError
 from emdopt.motion import simulate_washout
@@ -129,11 +129,11 @@ def test_all_fixed_reproduces_evaluate(capsys, tmp_path):
 def test_cli_out_dir(tmp_path, capsys):
     """`emdopt tune --out DIR --json`: the optimised YAML loads back as a washout set."""
     from emdopt.cli import main
-    from emdopt.config import load_washout
+    from emdopt.io.config import load_washout
 
     out = tmp_path / "run"
     cfg = tmp_path / "quick.yaml"
-    from emdopt.config import resolve
+    from emdopt.io.config import resolve
 
     cfg.write_text(resolve("tuning", "default").read_text().replace("tasks: [accel-decel, mode-excitation]",
                                                                      "tasks: [mode-excitation]"))
@@ -193,7 +193,7 @@ def test_one_home_for_each_tuning_default(tmp_path):
 
     import yaml
 
-    from emdopt.config import load_tuning, resolve
+    from emdopt.io.config import load_tuning, resolve
     from emdopt.tuning.tune import TuningConfig
 
     path = resolve("tuning", "default")
@@ -225,8 +225,8 @@ def test_infeasible_fixed_set_exits_4_and_is_not_called_optimised(tmp_path, caps
     code 4, the set written as infeasible.yaml (never optimised.yaml), the JSON says so, and the
     verdict agrees with the plain simulator run here."""
     from emdopt.cli import main
-    from emdopt.commands.tune import EXIT_INFEASIBLE
-    from emdopt.config import load_washout
+    from emdopt.cli.tune import EXIT_INFEASIBLE
+    from emdopt.io.config import load_washout
 
     c = dict(get_washout("emd-ch47").params)
     c.update({"heave.gain": 1.0, "heave.natural_frequency": 0.1, "heave.break_frequency": 0.05, "surge.gain": 1.0})

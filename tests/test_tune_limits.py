@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from emdopt.cli import main
-from emdopt.config import get_platform, get_task, get_tuning, get_washout, resolve
+from emdopt.io.config import get_platform, get_task, get_tuning, get_washout, resolve
 from emdopt.tasks import run_task
 from emdopt.tuning.tune import ACTIVE_BOUND_TOL, SolverSettings, TuningProblem, start_points
 from emdopt.washout import SYMBOLS

@@ -10,7 +10,7 @@ from scipy import signal
 from emdopt._complex import Cx
 from emdopt.washout import OUTPUTS, cwa_response, eigenvalues, state_space, transfer_matrix
 
-from emdopt.config import available
+from emdopt.io.config import available
 
 SHIPPED_WASHOUTS = available("washout")
 

@@ -56,7 +56,7 @@ def test_workspace_bad_names(capsys, argv, message):
 @pytest.fixture
 def titles(monkeypatch):
     """The titles of the figures the commands save."""
-    import emdopt._io as io
+    import emdopt.io.files as io
 
     seen, save = {}, io.save_figure
 
@@ -64,7 +64,7 @@ def titles(monkeypatch):
         seen[str(path)] = fig._suptitle.get_text()
         return save(fig, path, **kw)
 
-    from emdopt.outdir import OutputFolder
+    from emdopt.io.outdir import OutputFolder
 
     folder_save = OutputFolder.save_figure
 
@@ -80,7 +80,7 @@ def titles(monkeypatch):
 def test_one_stroke_in_tune_table_figure_and_workspace(tmp_path, capsys, titles):
     """The same set and task: the tune table, its workspace figure, and `emdopt workspace` (table,
     JSON, figure) print the same stroke with the same margin, the default tuning problem's."""
-    from emdopt.config import get_tuning, get_washout
+    from emdopt.io.config import get_tuning, get_washout
     from emdopt.washout import PARAMETERS
 
     c = get_washout("emd-ch47")
@@ -121,7 +121,7 @@ def test_workspace_margin_is_validated(capsys):
 def test_figure_names_overlapping_legs(model20):
     """In longitudinal motion the SRS legs pair up by its mirror plane (y -> -y): 1 & 6, 2 & 5,
     3 & 4, found from the lengths themselves."""
-    from emdopt.config import get_platform, get_task, get_washout
+    from emdopt.io.config import get_platform, get_task, get_washout
     from emdopt.motion import simulate_washout
     from emdopt.platform import workspace_usage
     from emdopt.tasks import run_task
@@ -143,7 +143,7 @@ def test_figure_names_overlapping_legs(model20):
 
 
 def test_box_figure_plots_each_axis_as_a_fraction_of_its_limit(model20):
-    from emdopt.config import get_platform, get_task, get_washout
+    from emdopt.io.config import get_platform, get_task, get_washout
     from emdopt.motion import simulate_washout
     from emdopt.platform import workspace_usage
     from emdopt.tasks import run_task

@@ -50,8 +50,8 @@ def run(args) -> int:
     import time
 
     wall0 = time.perf_counter()
-    from ..config import get_platform, get_tuning
-    from ..outdir import check_output_folder
+    from ..io.config import get_platform, get_tuning
+    from ..io.outdir import check_output_folder
     from ..workflows import check_margin, from_file, tune_model
 
     if args.out:
@@ -81,7 +81,7 @@ def run(args) -> int:
                    f"vehicle {vehicle.name} {model.trim_kt:g} kt, mode {mode.index}, platform {platform.name}, "
                    f"tasks {', '.join(tasks)}, tuning {config.name}\n"
                    f"cost {result.cost:.6g}; IPOPT {result.status}")
-        from ..outdir import MANIFEST, OutputFolder
+        from ..io.outdir import MANIFEST, OutputFolder
 
         command = "emdopt " + (shlex.join(sys.argv[1:]) or "tune")
         with OutputFolder(args.out, command=command, option="--out") as folder:
@@ -111,8 +111,8 @@ def history_name(set_name: str, task_name: str) -> str:
 
 def _write_outputs(out, doc, result, sets, motions, mode, platform, histories, comment, perception,
                    label: str = "optimised", timing: dict | None = None) -> list[str]:
-    from .._io import csv_text
-    from ..config import washout_to_yaml
+    from ..io.files import csv_text
+    from ..io.config import washout_to_yaml
     from ..emd import distortion
     from ..platform import motion_table
     from ..plots.workspace_plot import plot_workspace

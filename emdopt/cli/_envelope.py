@@ -57,7 +57,7 @@ def run_command(args, config: EnvelopeConfig, say: Callable[[str], None]) -> int
 
     from ._common import band_of, json_ready, note_if_unstable, print_json
     from ..workflows import check_margin
-    from ..config import get_platform, get_vehicle, get_washout, washout_to_yaml
+    from ..io.config import get_platform, get_vehicle, get_washout, washout_to_yaml
     from ..errors import ConfigError
     from ..perception import get_perception
 
@@ -89,7 +89,7 @@ def run_command(args, config: EnvelopeConfig, say: Callable[[str], None]) -> int
                            perception=perception)
     doc = {"vehicle": vehicle.name, **envelope_record(result, cases, config, platform, baselines, perception)}
     if args.out:
-        from ..outdir import OutputFolder
+        from ..io.outdir import OutputFolder
 
         command = "emdopt " + (shlex.join(sys.argv[1:]) or "tune")
         files = []

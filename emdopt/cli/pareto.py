@@ -39,7 +39,7 @@ def register(sub) -> None:
 def run(args) -> int:
     import numpy as np
 
-    from ..config import get_platform, get_task, get_tuning, get_washout
+    from ..io.config import get_platform, get_task, get_tuning, get_washout
     from ..emd import eigenmodes, select_mode
     from ..errors import ConfigError
     from ..pareto import default_range, pareto_front
@@ -91,7 +91,7 @@ def run(args) -> int:
 def _write(out: Path, front, doc) -> list[str]:
     import csv
 
-    from .._io import atomic_write, save_figure, write_json
+    from ..io.files import atomic_write, save_figure, write_json
     from ..pareto import plot_front
 
     out.mkdir(parents=True, exist_ok=True)

@@ -7,7 +7,7 @@ import math
 import sys
 from typing import Any, Iterable, Sequence
 
-from .._io import json_ready
+from ..io.files import json_ready
 from ..workflows import eigenvalue_text, mode_dict, whole  # noqa: F401 (shared by the commands)
 
 
@@ -112,7 +112,7 @@ def task_lengths(args=None, model=None) -> dict[str, float]:
     """Task name -> duration [s] the stability note compares with: the command's ``--task`` when it
     has one that reads, else the default tasks of the model's vehicle at its trim (those the tuner
     flies), else every shipped task."""
-    from ..config import available, get_task
+    from ..io.config import available, get_task
     from ..errors import EmdoptError
 
     given = getattr(args, "task", None)
@@ -215,6 +215,6 @@ def check_figure_option(path, option: str) -> None:
     extension matplotlib cannot save)."""
     if path is None:
         return
-    from ..outdir import check_output_file, figure_extensions
+    from ..io.outdir import check_output_file, figure_extensions
 
     check_output_file(path, option, figure_extensions())

@@ -58,8 +58,8 @@ def _no_figure(args) -> int:
 
 
 def run_laplace(args) -> int:
-    from .._io import save_figure
-    from ..config import get_washout
+    from ..io.files import save_figure
+    from ..io.config import get_washout
     from ..laplace import CHANNELS, check_channel, transient_amplification, transient_view
     from ..plots.laplace_plot import plot_laplace
 
@@ -97,8 +97,8 @@ def run_laplace(args) -> int:
 
 
 def run_eigenvectors(args) -> int:
-    from .._io import save_figure
-    from ..config import get_washout
+    from ..io.files import save_figure
+    from ..io.config import get_washout
     from ..emd import distortion
     from ..plots.phasor_plot import plot_eigenvectors
     from ..washout import unique_labels

@@ -1,6 +1,6 @@
 """Command line of emdopt: ``emdopt <command> ...``.
 
-Each command lives in :mod:`emdopt.commands` as a module with ``register(subparsers)``; the
+Each command lives in :mod:`emdopt.cli` as a module with ``register(subparsers)``; the
 module's parser sets ``func`` to a callable ``func(args) -> int``. Errors derived from
 :class:`emdopt.errors.EmdoptError` become one line on stderr and exit code 2; any other exception
 is an internal error, one line and exit code 3 (see :func:`main`).
@@ -19,7 +19,7 @@ import sys
 if "numpy" not in sys.modules:
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from .errors import EmdoptError, InfeasibleError
+from ..errors import EmdoptError, InfeasibleError
 
 COMMANDS = ("modes", "evaluate", "workspace", "tune", "omct", "plot", "report", "preference", "export", "vehicle",
             "sweep", "pareto")
@@ -33,13 +33,13 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from . import __version__
+    from .. import __version__
 
     parser = _Parser(prog="emdopt", description="Eigenmode Distortion analysis and tuning of motion cueing.")
     parser.add_argument("--version", action="version", version=f"emdopt {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name in COMMANDS:
-        importlib.import_module(f".commands.{name}", __package__).register(sub)
+        importlib.import_module(f".{name}", __package__).register(sub)
     return parser
 
 
@@ -65,7 +65,7 @@ def main(argv: list[str] | None = None) -> int:
             parser.print_help(sys.stderr)
             return 2
         code = int(args.func(args) or 0)
-        from .commands._common import flush_warnings
+        from ._common import flush_warnings
 
         flush_warnings(args)  # after the output: a failing command's error stays its only stderr line
         return code

@@ -48,7 +48,7 @@ def register(sub) -> None:
 
 def load_boundaries(path: str | os.PathLike):
     """Read and validate an OMCT boundaries file (format in configs/omct/README.md)."""
-    from ..config import Checker, load_yaml
+    from ..io.config import Checker, load_yaml
     from ..omct import TEST_NAMES, BoundaryCurve, OmctBoundaries
 
     ck = Checker(path)
@@ -183,7 +183,7 @@ def _check_text(check, boundaries) -> str:
 
 
 def run(args) -> int:
-    from ..config import get_washout
+    from ..io.config import get_washout
     from ..omct import ALL_TESTS, TESTS, check_boundaries, omct_response, omct_time_domain
     from ..sinacori import sinacori
     from ..workflows import DEFAULT_SETS
@@ -198,7 +198,7 @@ def run(args) -> int:
     checks = [check_boundaries(r, boundaries) for r in responses] if boundaries is not None else None
     plot_path = None
     if args.plot:
-        from .._io import save_figure
+        from ..io.files import save_figure
         from ..plots.omct_plot import plot_omct
 
         plot_path = save_figure(plot_omct(responses, boundaries), args.plot)

@@ -95,7 +95,7 @@ def _c_paths(raw: str, name: str) -> tuple[Path, Path, Path]:
 
 
 def _write(path: Path, text: str) -> Path:
-    from .._io import write_text
+    from ..io.files import write_text
 
     try:
         return write_text(path, text)
@@ -108,7 +108,7 @@ def run(args) -> int:
 
     import yaml
 
-    from ..config import get_washout
+    from ..io.config import get_washout
     from ..export import check_c_name, export_c, export_discrete, export_statespace
 
     fmt = args.format.strip().lower()

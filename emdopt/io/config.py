@@ -16,10 +16,10 @@ from typing import Any, Iterable, Mapping, Sequence
 import numpy as np
 import yaml
 
-from .constants import DEFAULT_TILT_RATE_LIMIT, GRAVITY
-from .errors import ConfigError
-from .vehicle import CONTROL_REQUIRED, STABILITY_REQUIRED, TRIM_REQUIRED, Scas, TrimPoint, Vehicle
-from .washout import Washout, WashoutStructure
+from ..constants import DEFAULT_TILT_RATE_LIMIT, GRAVITY
+from ..errors import ConfigError
+from ..vehicle import CONTROL_REQUIRED, STABILITY_REQUIRED, TRIM_REQUIRED, Scas, TrimPoint, Vehicle
+from ..washout import Washout, WashoutStructure
 
 KINDS = ("vehicles", "washout", "platforms", "tasks", "tuning", "perception")
 
@@ -114,7 +114,7 @@ def _short(text: Any, n: int = 60) -> str:
 
 def _read_config_text(path: Path) -> str:
     """The text of a configuration file, every failure a one-line :class:`ConfigError`."""
-    from ._io import read_bounded
+    from .files import read_bounded
 
     name = _short(path, 200)
     data = read_bounded(Path(path), name, max_bytes=MAX_BYTES, expected="a YAML file", missing="file not found",
@@ -390,7 +390,7 @@ def load_vehicle(path: str | os.PathLike) -> Vehicle:
     """
     ck = Checker(path)
     doc = ck.mapping(load_yaml(path), "")
-    from .statespace import is_statespace_file, load_statespace_vehicle
+    from ..statespace import is_statespace_file, load_statespace_vehicle
 
     if is_statespace_file(doc):
         return load_statespace_vehicle(path)
@@ -438,7 +438,7 @@ def load_vehicle(path: str | os.PathLike) -> Vehicle:
 
 def _check_perceived(ck: Checker, vehicle: Vehicle, speed_kt: float, key: str, line: int | None) -> None:
     """Fail when the bare airframe at ``speed_kt`` moves none of the perceived signals in any mode."""
-    from .vehicle import airframe_matrices
+    from ..vehicle import airframe_matrices
 
     A, _, Cy, _ = airframe_matrices(vehicle, speed_kt)
     _, V = np.linalg.eig(A)
@@ -715,8 +715,8 @@ def load_platform(path: str | os.PathLike):
     :data:`MAX_PLATFORM_VELOCITY` and :data:`MAX_PLATFORM_ACCELERATION`, limits ordered (jack
     ``min < max``; axis ``min < 0 < max``), and the neutral leg lengths inside the jack limits.
     """
-    from .hexapod import HexapodGeometry
-    from .platform import AxisLimits, BoxPlatform, HexapodPlatform, JackLimits
+    from ..hexapod import HexapodGeometry
+    from ..platform import AxisLimits, BoxPlatform, HexapodPlatform, JackLimits
 
     size = MAX_PLATFORM_SIZE_M
     ck = Checker(path)
@@ -842,7 +842,7 @@ def get_task(name_or_path: str | os.PathLike):
 
 def load_task(path: str | os.PathLike):
     """Read and validate a task file (schema documented in configs/tasks/README.md)."""
-    from .tasks import KINDS, MAX_DURATION_S, MAX_SAMPLES, TIME_PARAMETERS, VALIDITY, Task
+    from ..tasks import KINDS, MAX_DURATION_S, MAX_SAMPLES, TIME_PARAMETERS, VALIDITY, Task
 
     ck = Checker(path)
     doc = ck.mapping(load_yaml(path), "")
@@ -887,7 +887,7 @@ def load_task(path: str | os.PathLike):
 
     def applies_to_of(value: Any, line: int | None):
         """A task file's ``applies_to:`` (schema in configs/tasks/README.md)."""
-        from .tasks import VEHICLE_KINDS, AppliesTo
+        from ..tasks import VEHICLE_KINDS, AppliesTo
 
         am = ck.mapping(value, "applies_to", line)
         ck.keys(am, "applies_to", [], ["vehicles", "kinds", "trims_kt", "axes"])
@@ -950,8 +950,8 @@ def load_tuning(path: str | os.PathLike):
     """
     import dataclasses
 
-    from .tuning.tune import TuningConfig
-    from .washout import CUES, PARAMETERS
+    from ..tuning.tune import TuningConfig
+    from ..washout import CUES, PARAMETERS
 
     dflt = {f.name: (f.default_factory() if f.default_factory is not dataclasses.MISSING else f.default)
             for f in dataclasses.fields(TuningConfig)}
@@ -1102,7 +1102,7 @@ def _envelope_tuning(ck: Checker, doc: Mapping, cfg, names, mode_list):
     :class:`emdopt.tuning.envelope.EnvelopeConfig` (meaning in configs/tuning/envelope.yaml)."""
     import dataclasses
 
-    from .tuning.envelope import SMOOTHNESS, EnvelopeConfig, EnvelopeTrim
+    from ..tuning.envelope import SMOOTHNESS, EnvelopeConfig, EnvelopeTrim
 
     tl = ck.sequence(doc["trims"], "trims", ck.line_of(doc, "trims"))
     if not tl:
@@ -1149,9 +1149,9 @@ def _tuning_lines(ck, doc) -> dict:
 def _perceived_tuning(ck, doc, dflt) -> dict:
     """The perceived-fidelity keys of a tuning file: ``cost``, ``objective``, ``perceived``,
     ``fidelity`` and ``sinacori_boundaries`` (meaning in configs/tuning/default.yaml)."""
-    from .sinacori import CHANNEL_KIND, LEVELS, Region
-    from .tuning.tune import COSTS
-    from .washout import CUES
+    from ..sinacori import CHANNEL_KIND, LEVELS, Region
+    from ..tuning.tune import COSTS
+    from ..washout import CUES
 
     out: dict = {}
     if doc.get("cost") is not None:
@@ -1171,7 +1171,7 @@ def _perceived_tuning(ck, doc, dflt) -> dict:
         pd = ck.mapping(doc["perceived"], "perceived", ck.line_of(doc, "perceived"))
         ck.keys(pd, "perceived", [], ["perception", "mode_amplitude_deg_s", "weights"])
         if "perception" in pd:
-            from .perception import get_perception
+            from ..perception import get_perception
 
             name = ck.text(pd, "perception", "perceived")
             try:

@@ -65,7 +65,7 @@ def _command_line(args) -> str:
 def run_import_jsbsim(args) -> int:
     import numpy as np
 
-    from .._io import write_text
+    from ..io.files import write_text
     from ..jsbsim_import import import_jsbsim
     from ..statespace import statespace_yaml
 

@@ -152,7 +152,7 @@ def run(args: argparse.Namespace) -> int:
 
     plot_path = None
     if args.plot:
-        from .._io import save_figure
+        from ..io.files import save_figure
         from ..plots.preference_plot import plot_preference
 
         plot_path = save_figure(plot_preference(result), args.plot)

@@ -40,9 +40,9 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from .._io import save_figure
-    from ..config import get_platform, get_task, get_washout
-    from ..outdir import check_output_file
+    from ..io.files import save_figure
+    from ..io.config import get_platform, get_task, get_washout
+    from ..io.outdir import check_output_file
     from ..platform import margin_text, stroke_text
 
     check_figure_option(args.plot, "--plot")

@@ -30,7 +30,7 @@ def register(sub) -> None:
 
 
 def _participation(model, task_name: str):
-    from ..config import get_task
+    from ..io.config import get_task
     from ..participation import mode_participation
     from ..tasks import run_task
 
@@ -108,7 +108,7 @@ def _load(args):
         return load_model(args)
     import sys
 
-    from ..config import get_vehicle
+    from ..io.config import get_vehicle
     from ..errors import ConfigError
     from ..vehicle import build_model
 
@@ -148,7 +148,7 @@ def run(args) -> int:
     band = choice.band
     plot_path = None
     if args.plot:
-        from .._io import save_figure
+        from ..io.files import save_figure
         from ..plots.participation_plot import plot_participation
 
         plot_path = save_figure(plot_participation(part), args.plot)

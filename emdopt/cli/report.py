@@ -33,11 +33,11 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from ..config import get_washout, resolve
+    from ..io.config import get_washout, resolve
     from ..laplace import check_channel
     from ..report import ReportInputs, build_report, write_report
     from ..workflows import DEFAULT_SETS
-    from ..outdir import check_output_folder
+    from ..io.outdir import check_output_folder
     from ._common import load_model
 
     check_output_folder(args.out, "--out")
@@ -53,7 +53,7 @@ def run(args) -> int:
     note = ""
     platform = task = None
     if args.platform:
-        from ..config import get_platform, get_task
+        from ..io.config import get_platform, get_task
 
         platform = get_platform(args.platform)
         task = get_task(args.task or DEFAULT_TASK)
