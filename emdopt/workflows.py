@@ -19,6 +19,7 @@ collected on the result's ``notes`` and ``warnings`` lists and never printed. Se
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
 from typing import Any, Callable, Sequence
 
@@ -88,9 +89,10 @@ def load_perception(name_or_path=None):
     return get_perception() if name_or_path is None else get_perception(name_or_path)
 
 
-def _obj(value, loader, cls_name: str):
-    """``value`` itself when it is already of the class named, else ``loader(value)``."""
-    return value if type(value).__name__ == cls_name else loader(value)
+def _obj(value, loader):
+    """``loader(value)`` for a name or a path (a string or path-like), else ``value`` itself (an
+    object already loaded: a derivative or a state-space vehicle, a washout set, a platform, a task)."""
+    return loader(value) if isinstance(value, (str, os.PathLike)) else value
 
 
 def build_vehicle_model(vehicle, trim_kt: float | None = None, scas: bool | None = None,
@@ -99,7 +101,7 @@ def build_vehicle_model(vehicle, trim_kt: float | None = None, scas: bool | None
     airspeed [kt] (default the vehicle file's), with its SCAS unless ``scas=False``."""
     from .vehicle import build_model
 
-    vehicle = _obj(vehicle, load_vehicle, "Vehicle")
+    vehicle = _obj(vehicle, load_vehicle)
     if axes == "longitudinal":
         model = build_model(vehicle, trim_kt, scas=scas)
     else:
@@ -123,7 +125,7 @@ def choose_mode_for(model, spec="fastest", band=None, task=None, modes=None, par
     from .participation import mpf_mode
     from .tasks import run_task
 
-    task = _obj(task or DEFAULT_TASK, load_task, "Task")
+    task = _obj(task or DEFAULT_TASK, load_task)
     return mpf_mode(model, run_task(task, model), modes, band)
 
 
@@ -327,14 +329,14 @@ def evaluate_model(vehicle, model, choice, washouts: Sequence, task=None) -> Eva
     """:func:`evaluate` on a model already built and a mode already chosen (the command's path)."""
     from .washout import unique_labels
 
-    washouts = [_obj(w, load_washout, "Washout") for w in washouts]
+    washouts = [_obj(w, load_washout) for w in washouts]
     names = unique_labels(washouts)
     motions = [None] * len(washouts)
     if task is not None:
         from .motion import simulate_washout
         from .tasks import run_task
 
-        task = _obj(task, load_task, "Task")
+        task = _obj(task, load_task)
         hist = run_task(task, model, mode=choice.mode if task.kind == "mode-excitation" else None)
         motions = [{hist.name: simulate_washout(w, hist)} for w in washouts]
     sets = {n: SetEvaluation(n, w, evaluation(vehicle, model, choice.mode, w, motions=m))
@@ -522,9 +524,9 @@ def check_workspace(vehicle=DEFAULT_VEHICLE, washout="emd-ch47", platform=DEFAUL
         the ``emdopt workspace --json`` record.
     """
     vehicle, model = build_vehicle_model(vehicle, trim_kt, scas, axes)
-    washout = _obj(washout, load_washout, "Washout")
-    platform = platform if type(platform).__name__ in ("HexapodPlatform", "BoxPlatform") else load_platform(platform)
-    task = _obj(task, load_task, "Task")
+    washout = _obj(washout, load_washout)
+    platform = _obj(platform, load_platform)
+    task = _obj(task, load_task)
     margin = check_margin(default_margin() if margin_m is None else margin_m, platform, "margin_m")
     chosen = choose_mode_for(model, mode, band, task).mode if task.kind == "mode-excitation" else None
     return workspace_result(model, washout, platform, task, margin, chosen)

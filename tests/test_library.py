@@ -131,3 +131,16 @@ def test_docs_library_code_blocks_run(tmp_path, monkeypatch, capsys):
     namespace: dict = {}
     for block in blocks:
         exec(compile(block, "docs/library.md", "exec"), namespace)  # noqa: S102 - the page's own examples
+
+
+@pytest.mark.parametrize("vehicle", ["ch47", "c172x-6dof"])
+def test_loaded_objects_equal_their_names(vehicle):
+    """Every workflow takes an object already loaded (a derivative or a state-space vehicle, a washout,
+    a box or hexapod platform, a task) as well as its name, with the same result."""
+    task = "accel-decel" if vehicle == "ch47" else "elevator-doublet"
+    by_name = emdopt.check_workspace(vehicle, "emd-ch47", "moog-6dof2000e", task).to_dict()
+    by_object = emdopt.check_workspace(emdopt.load_vehicle(vehicle), emdopt.load_washout("emd-ch47"),
+                                       emdopt.load_platform("moog-6dof2000e"), emdopt.load_task(task)).to_dict()
+    assert by_object == by_name
+    _, model = emdopt.build_vehicle_model(emdopt.load_vehicle(vehicle))
+    assert model.label == emdopt.build_vehicle_model(vehicle)[1].label
