@@ -400,28 +400,70 @@ def _kinematics(model: LinearModel) -> tuple[np.ndarray, np.ndarray, float]:
     return ground, climb, U0 * math.cos(th0) + W0 * math.sin(th0)
 
 
+HELICOPTER_LATERAL_INPUTS = ("th1c", "th0t")
+"""Inputs the speed-change pilot of a six-axis rotorcraft model keeps wings level and sideslip zero
+with: lateral cyclic and pedal (tail-rotor collective)."""
+
+FIXED_WING_LATERAL_INPUTS = ("aileron", "rudder")
+"""Inputs the speed-change pilot of a six-axis fixed-wing model keeps wings level and sideslip zero
+with."""
+
+
 def pilot_inputs(model: LinearModel) -> list[int]:
-    """Indices of the two inputs the accel-decel pilot flies speed and height with: both inputs of a
-    two-input model; of a model with more (a six-axis import), throttle and elevator, or collective
-    and longitudinal cyclic."""
+    """Indices of the inputs the accel-decel pilot flies with: speed and height with both inputs of a
+    two-input model, or of a model with more (a six-axis import) throttle and elevator, or collective
+    and longitudinal cyclic; on a six-axis model (states ``v`` and ``phi``) also bank and sideslip,
+    with lateral cyclic and pedal or aileron and rudder (:func:`lateral_pilot_inputs`), in that order."""
+    lateral = lateral_pilot_inputs(model)
     if len(model.inputs) == 2:
         return [0, 1]
     for pair in (FIXED_WING_INPUTS, HELICOPTER_INPUTS):
         if set(pair) <= set(model.inputs):
-            return [model.inputs.index(c) for c in pair]
+            return [model.inputs.index(c) for c in pair] + lateral
     raise ConfigError(f"{model.label}: the speed-change pilot needs two inputs for speed and height "
                       f"({' and '.join(FIXED_WING_INPUTS)}, or {' and '.join(HELICOPTER_INPUTS)}); the model has "
                       f"{', '.join(model.inputs)}")
+
+
+def lateral_pilot_inputs(model: LinearModel) -> list[int]:
+    """Indices of the two inputs the speed-change pilot holds wings level and sideslip zero with on a
+    six-axis model (none on a longitudinal one).
+
+    A speed change on the coupled model moves the lateral states too (the CH-47's hover trim
+    needs about 50 deg of bank for 20 kt less speed with the lateral controls held): a pilot flies
+    those out with the lateral controls, as in the hover -> 30 kt -> hover reposition."""
+    if not is_six_axis(model):
+        return []
+    for pair in (FIXED_WING_LATERAL_INPUTS, HELICOPTER_LATERAL_INPUTS):
+        if set(pair) <= set(model.inputs):
+            return [model.inputs.index(c) for c in pair]
+    raise ConfigError(f"{model.label}: the speed-change pilot of a six-axis model needs two lateral inputs for "
+                      f"bank and sideslip ({' and '.join(FIXED_WING_LATERAL_INPUTS)}, or "
+                      f"{' and '.join(HELICOPTER_LATERAL_INPUTS)}); the model has {', '.join(model.inputs)}")
+
+
+def _lateral_rows(model: LinearModel) -> np.ndarray:
+    """Rows selecting sideslip velocity ``v`` [m/s] and bank ``phi`` [rad] from the state of a
+    six-axis model (no rows on a longitudinal one)."""
+    if not is_six_axis(model):
+        return np.zeros((0, model.n_states))
+    rows = np.zeros((2, model.n_states))
+    rows[0, model.state_index("v")] = 1.0
+    rows[1, model.state_index("phi")] = 1.0
+    return rows
 
 
 def _level_flight(model: LinearModel, state_rate: np.ndarray, speed_change: float) -> tuple[np.ndarray, np.ndarray]:
     ground, climb, _ = _kinematics(model)
     n, m = model.B.shape
     idx = pilot_inputs(model)
-    M = np.zeros((n + 2, n + 2))
+    lat = _lateral_rows(model)  # six-axis: wings level, no sideslip
+    k = len(idx)
+    M = np.zeros((n + k, n + k))
     M[:n, :n], M[:n, n:] = model.A, model.B[:, idx]
     M[n, :n], M[n + 1, :n] = ground, climb
-    rhs = np.concatenate([state_rate, [speed_change, 0.0]])
+    M[n + 2:, :n] = lat
+    rhs = np.concatenate([state_rate, [speed_change, 0.0], np.zeros(len(lat))])
     sol = np.linalg.solve(M, rhs)
     u = np.zeros(m)
     u[idx] = sol[n:]
@@ -506,14 +548,17 @@ def _speed_profile(task: Task, t: np.ndarray, trim_kt: float) -> np.ndarray:
     return v
 
 
-PILOT_WEIGHTS = {"speed_m_s": 1.0, "distance_m": 2.0, "height_m": 0.5, "control": 1.0}
+PILOT_WEIGHTS = {"speed_m_s": 1.0, "distance_m": 2.0, "height_m": 0.5, "control": 1.0,
+                 "sideslip_m_s": 1.0, "bank_rad": math.radians(2.0)}
 """Bryson weights of the accel-decel pilot: acceptable speed error [m/s], distance error [m],
-height error [m] and control deflection [control-table units]."""
+height error [m] and control deflection [control-table units]; on a six-axis model also sideslip
+velocity [m/s] and bank angle [rad] (2 deg)."""
 
 
 def _pilot_gain(Ad: np.ndarray, Bd: np.ndarray, ground: np.ndarray, climb: np.ndarray, dt: float,
-                w: Mapping[str, float] = PILOT_WEIGHTS) -> np.ndarray:
-    """Discrete LQR gain of the pilot on the state augmented with distance error and height."""
+                w: Mapping[str, float] = PILOT_WEIGHTS, lateral: np.ndarray | None = None) -> np.ndarray:
+    """Discrete LQR gain of the pilot on the state augmented with distance error and height;
+    ``lateral`` (rows of sideslip and bank, a six-axis model) adds their weights."""
     n, m = Bd.shape
     Aa = np.zeros((n + 2, n + 2))
     Aa[:n, :n] = Ad
@@ -523,6 +568,9 @@ def _pilot_gain(Ad: np.ndarray, Bd: np.ndarray, ground: np.ndarray, climb: np.nd
     Ba[:n] = Bd
     Q = np.zeros((n + 2, n + 2))
     Q[:n, :n] = np.outer(ground, ground) / w["speed_m_s"] ** 2
+    if lateral is not None and len(lateral):
+        Q[:n, :n] += np.outer(lateral[0], lateral[0]) / w["sideslip_m_s"] ** 2
+        Q[:n, :n] += np.outer(lateral[1], lateral[1]) / w["bank_rad"] ** 2
     Q[n, n] = 1 / w["distance_m"] ** 2
     Q[n + 1, n + 1] = 1 / w["height_m"] ** 2
     R = np.eye(m) / w["control"] ** 2
@@ -564,7 +612,7 @@ def fly_speed_profile(model: LinearModel, v_ref: np.ndarray, dt: float,
     x_acc, u_acc = accelerating(model)
     idx = pilot_inputs(model)
     K = np.zeros((Bd.shape[1], model.n_states + 2))
-    K[idx] = _pilot_gain(Ad, Bd[:, idx], ground, climb, dt)
+    K[idx] = _pilot_gain(Ad, Bd[:, idx], ground, climb, dt, lateral=_lateral_rows(model))
     dv0 = v_ref[0] - v_trim
     x[0] = x_eq1 * dv0
     e_x = h = 0.0
