@@ -254,6 +254,29 @@ def test_channel_far_below_threshold_contributes_little(models, washouts):
 # time histories
 
 
+@pytest.mark.parametrize("model,channel", CASES, ids=IDS)
+def test_realisation_equals_scipy_tf2ss(models, model, channel):
+    """The channel's own controllable canonical realisation is scipy.signal.tf2ss's, bit for bit."""
+    ch = models[model].channel(channel)
+    ours = ch.state_space()
+    ref = signal.tf2ss(ch.numerator(), ch.denominator())
+    for a, b in zip(ours, ref):
+        np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.filterwarnings("ignore::scipy.signal.BadCoefficients")  # scipy on the leading zero
+def test_controllable_form_edge_cases():
+    """A static gain, a biproper and a strictly proper function, against scipy.signal.tf2ss; an
+    improper one is refused."""
+    from emdopt.perception import controllable_form
+
+    for num, den in (([2.0], [4.0]), ([3.0, 1.0], [2.0, 5.0]), ([1.0], [1.0, 3.0, 2.0]), ([0.0, 1.0, 2.0], [1.0, 4.0])):
+        for a, b in zip(controllable_form(num, den), signal.tf2ss(num, den)):
+            np.testing.assert_allclose(a, b, rtol=1e-15, atol=0)
+    with pytest.raises(ValueError, match="improper"):
+        controllable_form([1.0, 0.0, 0.0], [1.0, 1.0])
+
+
 @pytest.mark.parametrize("hold", ["foh", "zoh"])
 @pytest.mark.parametrize("model,channel", CASES, ids=IDS)
 def test_filter_equals_scipy_lsim(models, model, channel, hold):
