@@ -202,3 +202,24 @@ def test_room_and_stroke_text(srs):
     frac = (srs.geometry.legs(0.0, -0.1, 0.0)[0][0] - 2.7061) / (3.261 - 0.0125 - 2.7061)
     assert u.max_stroke_fraction == pytest.approx(frac, rel=1e-3)
     assert stroke_text(u) == f"{100 * u.max_stroke_fraction:.1f} % of the stroke (margin 12.5 mm)"
+
+
+def test_box_platform_lateral_limits():
+    """The MOOG's sway, roll and yaw limits act on a six-axis pose: a sway ramp crosses +0.259 m where
+    the ramp reaches it, a roll sine of 20 deg stays inside the +/-21 deg limit and uses 20/21 of it,
+    a yaw rate beyond 40 deg/s is refused."""
+    moog = get_platform("moog-6dof2000e")
+    t = np.linspace(0, 4, 401)
+    zero = np.zeros_like(t)
+
+    def pose(y=zero, phi=zero, psi=zero):
+        return Pose(t, zero, zero, zero, zero, zero, zero, y=y, phi=phi, psi=psi,
+                    yd=np.gradient(y, t), phid=np.gradient(phi, t), psid=np.gradient(psi, t))
+
+    u = workspace_usage(moog, pose(y=0.1 * t))  # 0.1 m/s sway ramp reaches 0.259 m at 2.59 s
+    assert u.first_violation_s == pytest.approx(2.6, abs=0.011) and "y above" in u.first_violation
+    assert u.max_stroke_fraction == pytest.approx(0.4 / 0.259)
+    roll = workspace_usage(moog, pose(phi=np.radians(20) * np.sin(0.5 * t)))  # 10 deg/s peak rate
+    assert roll.feasible and roll.max_stroke_fraction == pytest.approx(np.max(np.abs(np.sin(0.5 * t))) * 20 / 21)
+    yaw = workspace_usage(moog, pose(psi=np.radians(10) * np.sin(5 * t)))  # 50 deg/s peak rate
+    assert not yaw.feasible and "psi" in yaw.first_violation and "velocity" in yaw.first_violation
