@@ -165,17 +165,112 @@ class HexapodGeometry:
             out.append(sqrt(lx * lx + ly * ly + lz * lz))
         return out
 
+    def leg_lengths6(self, x, y, z, phi, theta, psi, cos, sin, sqrt) -> list:
+        """The six leg lengths [m] of a six-axis pose as a list, for any array type given its cos,
+        sin and sqrt (the tuner evaluates it with CasADi symbols); the same inverse kinematics as
+        :meth:`legs6`, from the same attitude (:func:`_rotation`)."""
+        R = _rotation(phi, theta, psi, cos, sin)
+        r = [float(v) for v in self.reference_point]
+        d = (x, y, z)
+        out = []
+        for i in range(6):
+            q0 = [float(self.upper[i, j]) - r[j] for j in range(3)]
+            comp = [r[a] + d[a] + R[a][0] * q0[0] + R[a][1] * q0[1] + R[a][2] * q0[2] - float(self.lower[i, a])
+                    for a in range(3)]
+            out.append(sqrt(comp[0] * comp[0] + comp[1] * comp[1] + comp[2] * comp[2]))
+        return out
+
+    def leg_derivatives6(self, x, y, z, phi, theta, psi):
+        """Leg lengths of six-axis poses with their exact first and second derivatives with respect
+        to the pose ``(x, y, z, phi, theta, psi)`` [m, rad].
+
+        Each leg vector is ``l = r + d + R (p - r) - b`` (``p`` upper, ``b`` lower gimbal, ``r`` the
+        reference point, ``d`` the displacement), so ``dl/dd = I``, ``dl/dangle_k = R_k (p - r)``,
+        ``d2l/dangle_k dangle_m = R_km (p - r)`` (:func:`rotation_derivatives`) and
+        ``dL = l . dl / L``, ``d2L = (dl^T dl + l . d2l - dL dL^T) / L``.
+
+        Returns
+        -------
+        lengths : ndarray (N, 6) [m]
+        gradient : ndarray (N, 6, 6)
+            ``[sample, leg, pose component]``.
+        hessian : ndarray (N, 6, 6, 6)
+            ``[sample, leg, pose component, pose component]``.
+        """
+        pose = np.broadcast_arrays(*(np.atleast_1d(np.asarray(v, dtype=float)) for v in (x, y, z, phi, theta, psi)))
+        N = pose[0].shape[0]
+        R = rotation_matrix(*pose[3:])
+        dR, d2R = rotation_derivatives(*pose[3:])
+        r = self.reference_point
+        q0 = self.upper - r  # (6, 3)
+        d = np.stack(pose[:3], axis=-1)
+        legs = r + d[:, None, :] + np.einsum("nij,lj->nli", R, q0) - self.lower  # (N, 6, 3)
+        L = np.linalg.norm(legs, axis=-1)
+        dl = np.zeros((N, 6, 3, 6))  # d l / d pose: (sample, leg, vector component, pose component)
+        dl[:, :, :, :3] = np.eye(3)
+        dl[:, :, :, 3:] = np.einsum("nkij,lj->nlik", dR, q0)
+        d2l = np.einsum("nkmij,lj->nlikm", d2R, q0)  # angles only (N, 6, 3, 3, 3)
+        grad = np.einsum("nli,nlip->nlp", legs, dl) / L[..., None]
+        H = np.einsum("nlip,nliq->nlpq", dl, dl)
+        H[:, :, 3:, 3:] += np.einsum("nli,nlikm->nlkm", legs, d2l)
+        H = (H - grad[..., :, None] * grad[..., None, :]) / L[..., None, None]
+        return L, grad, H
+
+
+def _rotation(phi, theta, psi, cos, sin) -> list:
+    """Entries of ``R = R_z(psi) R_y(theta) R_x(phi)`` as nested lists (rows), for any array type
+    given its cos and sin: the one definition of the attitude, evaluated by :func:`rotation_matrix`
+    (numpy) and by :meth:`HexapodGeometry.leg_lengths6` (CasADi symbols)."""
+    cf, sf, ct, st, cp, sp = cos(phi), sin(phi), cos(theta), sin(theta), cos(psi), sin(psi)
+    return [[cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf],
+            [sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf],
+            [-st, ct * sf, ct * cf]]
+
 
 def rotation_matrix(phi, theta, psi) -> np.ndarray:
     """Platform attitude ``R = R_z(psi) R_y(theta) R_x(phi)`` (..., 3, 3), platform to base frame,
     for Euler angles [rad] of any shape (z down, nose-up theta, right-wing-down phi)."""
     phi, theta, psi = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (phi, theta, psi)))
-    cf, sf, ct, st, cp, sp = np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta), np.cos(psi), np.sin(psi)
-    return np.stack([
-        np.stack([cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf], axis=-1),
-        np.stack([sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf], axis=-1),
-        np.stack([-st, ct * sf, ct * cf], axis=-1),
-    ], axis=-2)
+    rows = _rotation(phi, theta, psi, np.cos, np.sin)
+    return np.stack([np.stack(r, axis=-1) for r in rows], axis=-2)
+
+
+_AXIS_GENERATORS = (np.array([[0.0, 0, 0], [0, 0, -1], [0, 1, 0]]),   # d R_x / d phi = R_x S_x
+                    np.array([[0.0, 0, 1], [0, 0, 0], [-1, 0, 0]]),   # d R_y / d theta = R_y S_y
+                    np.array([[0.0, -1, 0], [1, 0, 0], [0, 0, 0]]))   # d R_z / d psi = R_z S_z
+
+
+def _elementary(angle: np.ndarray, axis: int) -> np.ndarray:
+    """Rotation about body axis ``axis`` (0 x, 1 y, 2 z) by ``angle`` [rad] (..., 3, 3)."""
+    S = _AXIS_GENERATORS[axis]
+    c, s = np.cos(angle)[..., None, None], np.sin(angle)[..., None, None]
+    return np.eye(3) + s * S + (1 - c) * (S @ S)
+
+
+def rotation_derivatives(phi, theta, psi) -> tuple[np.ndarray, np.ndarray]:
+    """First and second derivatives of :func:`rotation_matrix` with respect to ``(phi, theta, psi)``:
+    ``dR`` (..., 3, 3, 3) with ``dR[..., k, :, :] = d R / d angle_k`` and ``d2R`` (..., 3, 3, 3, 3)
+    with ``d2R[..., k, m, :, :] = d2 R / d angle_k d angle_m``, exact (each elementary rotation
+    ``R_a(t) = e^(t S_a)`` has ``R_a' = R_a S_a`` and ``R_a'' = R_a S_a^2``)."""
+    phi, theta, psi = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (phi, theta, psi)))
+    Rx, Ry, Rz = _elementary(phi, 0), _elementary(theta, 1), _elementary(psi, 2)
+    Sx, Sy, Sz = _AXIS_GENERATORS
+    # each factor, its first and its second derivative (in the order R_z R_y R_x)
+    factors = [(Rz, Rz @ Sz, Rz @ Sz @ Sz), (Ry, Ry @ Sy, Ry @ Sy @ Sy), (Rx, Rx @ Sx, Rx @ Sx @ Sx)]
+    angle_factor = (2, 1, 0)  # phi acts through R_x (factor 2), theta R_y (1), psi R_z (0)
+    shape = phi.shape
+    dR = np.empty(shape + (3, 3, 3))
+    d2R = np.empty(shape + (3, 3, 3, 3))
+    for k in range(3):
+        for m in range(3):
+            orders = [0, 0, 0]
+            orders[angle_factor[k]] += 1
+            orders[angle_factor[m]] += 1
+            d2R[..., k, m, :, :] = factors[0][orders[0]] @ factors[1][orders[1]] @ factors[2][orders[2]]
+        orders = [0, 0, 0]
+        orders[angle_factor[k]] = 1
+        dR[..., k, :, :] = factors[0][orders[0]] @ factors[1][orders[1]] @ factors[2][orders[2]]
+    return dR, d2R
 
 
 def angular_velocity(phi, theta, psi, phid, thetad, psid) -> np.ndarray:
@@ -185,3 +280,78 @@ def angular_velocity(phi, theta, psi, phid, thetad, psid) -> np.ndarray:
         *(np.asarray(v, dtype=float) for v in (phi, theta, psi, phid, thetad, psid)))
     ct, st, cp, sp = np.cos(theta), np.sin(theta), np.cos(psi), np.sin(psi)
     return np.stack([cp * ct * phid - sp * thetad, sp * ct * phid + cp * thetad, -st * phid + psid], axis=-1)
+
+
+def leg_derivatives(geometry, x: np.ndarray, z: np.ndarray, theta: np.ndarray):
+    """Leg lengths (N x 6) with their gradients (N x 6 x 3) with respect to the pose (x, z, theta)
+    of the reference point (:meth:`emdopt.hexapod.HexapodGeometry.leg_vectors` differentiated by
+    hand), and a :class:`LegCurvature` for their Hessians."""
+    lx, ly, lz, qx, qz = geometry.leg_vectors(x, z, theta)
+    L = np.sqrt(lx * lx + ly * ly + lz * lz)
+    # d lx = (1, 0, qz), d lz = (0, 1, -qx); d2 lx / d theta2 = -qx, d2 lz / d theta2 = -qz
+    grad = np.stack([lx, lz, lx * qz - lz * qx], axis=-1) / L[..., None]
+    return L, grad, LegCurvature(L, grad, qx, qz, -(lx * qx + lz * qz))
+
+
+@dataclass
+class LegCurvature:
+    """Second derivatives of the leg lengths with respect to the pose,
+    ``(dlx dlx^T + dlz dlz^T + lx d2lx + lz d2lz - grad grad^T) / L``, kept in parts."""
+
+    L: np.ndarray
+    grad: np.ndarray
+    qx: np.ndarray
+    qz: np.ndarray
+    second: np.ndarray  # lx d2lx + lz d2lz (the theta-theta entry)
+
+    def weighted(self, w: np.ndarray) -> np.ndarray:
+        """``sum_l w[k, l] d2 L[k, l] / dpose^2`` (N x 3 x 3) for weights ``w`` (N x 6)."""
+        c = w / self.L
+        M = -np.matmul((self.grad * c[..., None]).transpose(0, 2, 1), self.grad)
+        sc = c.sum(axis=1)
+        M[:, 0, 0] += sc
+        M[:, 1, 1] += sc
+        cqz, cqx = (c * self.qz).sum(axis=1), (c * self.qx).sum(axis=1)
+        M[:, 0, 2] += cqz
+        M[:, 2, 0] += cqz
+        M[:, 1, 2] -= cqx
+        M[:, 2, 1] -= cqx
+        M[:, 2, 2] += (c * (self.qx * self.qx + self.qz * self.qz + self.second)).sum(axis=1)
+        return M
+
+    def full(self) -> np.ndarray:
+        """The Hessians themselves (N x 6 x 3 x 3)."""
+        N = self.L.shape[0]
+        out = np.empty((N, 6, 3, 3))
+        for l in range(6):
+            w = np.zeros((N, 6))
+            w[:, l] = 1.0
+            out[:, l] = self.weighted(w)
+        return out
+
+
+@dataclass
+class PoseCurvature:
+    """Second derivatives of the leg lengths with respect to a six-axis pose, kept whole
+    (``hessian[sample, leg]``, 6 x 6: :meth:`HexapodGeometry.leg_derivatives6`); the same interface
+    as :class:`LegCurvature`."""
+
+    hessian: np.ndarray  # (N, 6, 6, 6)
+
+    def weighted(self, w: np.ndarray) -> np.ndarray:
+        """``sum_l w[k, l] d2 L[k, l] / dpose^2`` (N x 6 x 6) for weights ``w`` (N x 6)."""
+        return np.einsum("nl,nlpq->npq", w, self.hessian)
+
+    def full(self) -> np.ndarray:
+        """The Hessians themselves (N x 6 x 6 x 6)."""
+        return self.hessian.copy()
+
+
+def pose_leg_derivatives(geometry: HexapodGeometry, pose: np.ndarray):
+    """Leg lengths (N x 6), their gradients (N x 6 x k) and curvature with respect to the pose
+    columns of ``pose`` (N x k): ``(x, z, theta)`` (k = 3, :func:`leg_derivatives`) or
+    ``(x, y, z, phi, theta, psi)`` (k = 6, :meth:`HexapodGeometry.leg_derivatives6`)."""
+    if pose.shape[1] == 3:
+        return leg_derivatives(geometry, pose[:, 0], pose[:, 1], pose[:, 2])
+    L, grad, H = geometry.leg_derivatives6(*pose.T)
+    return L, grad, PoseCurvature(H)

@@ -40,11 +40,19 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from ._complex import Cx
-from .washout import CUES, Washout, WashoutStructure, cwa_response
+from .washout import CUE_OUTPUTS, CUES, LATERAL_CUES, SIX_AXIS_CUES, Washout, WashoutStructure, cwa_response
 
 CHANNELS = CUES
-"""Perceived channels: pitch rate ``q`` [rad/s], surge and heave specific force ``fx``, ``fz``
-[m/s^2]."""
+"""Perceived channels every model has: pitch rate ``q`` [rad/s], surge and heave specific force
+``fx``, ``fz`` [m/s^2]."""
+
+LATERAL_CHANNELS = LATERAL_CUES
+"""Perceived lateral-directional channels a model may add (needed to judge six-axis cues): roll
+and yaw rate ``p``, ``r`` [rad/s] (semicircular canals) and sway specific force ``fy`` [m/s^2]
+(otoliths)."""
+
+ROTATIONAL_CHANNELS = ("q", "p", "r")
+"""Channels whose thresholds are rates (``threshold_deg_s`` in a file)."""
 
 DEFAULT_PERCEPTION = "telban-cardullo"
 """Name of the shipped perception model used when none is given."""
@@ -66,7 +74,7 @@ at most 0.02 % with ``"foh"`` (0.2 % at 0.05 s) (docs/perception.md, "Time histo
 
 DEFAULT_HOLD = "foh"
 
-_OUTPUT = {"q": "q_s", "fx": "fx_s", "fz": "fz_s"}
+_OUTPUT = {c: CUE_OUTPUTS[c] for c in CHANNELS}
 
 
 # --------------------------------------------------------------------------------------------
@@ -172,11 +180,17 @@ class PerceptionModel:
         if missing:
             raise ValueError(f"perception model {self.name!r}: missing channels {', '.join(missing)}")
 
+    @property
+    def lateral(self) -> bool:
+        """The model has every lateral-directional channel (:data:`LATERAL_CHANNELS`)."""
+        return all(c in self.channels for c in LATERAL_CHANNELS)
+
     def channel(self, channel: str) -> ChannelModel:
         try:
             return self.channels[channel]
         except KeyError:
-            raise KeyError(f"unknown channel {channel!r} (valid: {', '.join(CHANNELS)})") from None
+            raise KeyError(f"unknown channel {channel!r} of perception model {self.name!r} (valid: "
+                           f"{', '.join(self.channels)})") from None
 
     def response(self, channel: str, s: Any) -> Any:
         """``P_c(s)``: numpy complex for numeric ``s``, :class:`Cx` for a :class:`Cx` ``s``."""
@@ -277,9 +291,20 @@ class PerceptionFilter:
 # perceived eigenmode distortion
 
 
+def _cues_of(perceived: Sequence[complex]) -> tuple[str, ...]:
+    """The cue channels of a mode's perceived signals: three (q, fx, fz) or six (q, fx, fz, p, r, fy)."""
+    n = len(perceived)
+    if n == len(CHANNELS):
+        return CHANNELS
+    if n == len(SIX_AXIS_CUES):
+        return SIX_AXIS_CUES
+    raise ValueError(f"expected {len(CHANNELS)} or {len(SIX_AXIS_CUES)} perceived signals, found {n}")
+
+
 def scale_mode(perceived: Sequence[complex], perception: PerceptionModel,
                amplitude: float = PEAK_PITCH_RATE, channel: str = "q") -> np.ndarray:
-    """A mode's perceived signals ``(q, fx, fz)`` scaled to a stated amplitude.
+    """A mode's perceived signals ``(q, fx, fz)`` (or the six ``q, fx, fz, p, r, fy``) scaled to a
+    stated amplitude.
 
     The eigenvector is scaled so that ``|y_v[channel]| = amplitude`` (default: peak pitch rate
     3 deg/s). If that component is absent (below :data:`SMALL_COMPONENT` of the largest component,
@@ -288,25 +313,30 @@ def scale_mode(perceived: Sequence[complex], perception: PerceptionModel,
 
     Parameters
     ----------
-    perceived : sequence of three complex
-        ``mode.perceived`` (any scaling).
+    perceived : sequence of three or six complex
+        ``mode.perceived`` (any scaling); six components need a perception model with the
+        lateral channels (:attr:`PerceptionModel.lateral`).
     perception : PerceptionModel
     amplitude : float
-        Amplitude of ``channel`` [rad/s for q, m/s^2 for fx, fz], > 0.
+        Amplitude of ``channel`` [rad/s for q, p, r; m/s^2 for fx, fz, fy], > 0.
     channel : str
-        Channel the amplitude refers to.
+        Channel the amplitude refers to (a six-axis mode: also ``p``, ``r`` or ``fy``; a Dutch roll
+        is scaled to a peak roll or yaw rate).
     """
     if not amplitude > 0:
         raise ValueError(f"amplitude must be > 0, found {amplitude!r}")
-    y = np.asarray(perceived, dtype=complex).reshape(3)
-    k = CHANNELS.index(channel)
-    in_thresholds = np.abs(y) / np.array([perception.threshold(c) for c in CHANNELS])
+    cues = _cues_of(perceived)
+    y = np.asarray(perceived, dtype=complex).reshape(len(cues))
+    if channel not in cues:
+        raise ValueError(f"channel {channel!r} is not a cue of this mode ({', '.join(cues)})")
+    k = cues.index(channel)
+    in_thresholds = np.abs(y) / np.array([perception.threshold(c) for c in cues])
     if not in_thresholds.max() > 0:
         raise ValueError("the mode has no perceived component in any channel")
     if in_thresholds[k] >= SMALL_COMPONENT * in_thresholds.max():
         return y * (amplitude / abs(y[k]))
     j = int(np.argmax(in_thresholds))
-    target = amplitude / perception.threshold(channel) * perception.threshold(CHANNELS[j])
+    target = amplitude / perception.threshold(channel) * perception.threshold(cues[j])
     return y * (target / abs(y[j]))
 
 
@@ -328,9 +358,9 @@ def perceived_terms(structure: WashoutStructure, params: Mapping[str, Any], eige
         Washout parameters: floats, numpy arrays (broadcast: many sets at once) or CasADi symbols.
     eigenvalue : complex
         The mode's eigenvalue [rad/s].
-    perceived : sequence of three complex
-        The mode's vehicle signals ``y_v`` (q [rad/s], fx, fz [m/s^2]), already scaled
-        (:func:`scale_mode`).
+    perceived : sequence of three or six complex
+        The mode's vehicle signals ``y_v`` (q [rad/s], fx, fz [m/s^2]; six-axis then p, r [rad/s],
+        fy [m/s^2]), already scaled (:func:`scale_mode`).
     perception : PerceptionModel
     weights : mapping, optional
         Channel weights ``w_c`` >= 0 (default 1 each).
@@ -338,20 +368,21 @@ def perceived_terms(structure: WashoutStructure, params: Mapping[str, Any], eige
     Returns
     -------
     dict
-        ``"q"``, ``"fx"``, ``"fz"``, ``"cost"``: numpy arrays for numeric parameters, CasADi
-        expressions for symbolic ones.
+        ``"q"``, ``"fx"``, ``"fz"`` (six-axis also ``"p"``, ``"r"``, ``"fy"``), ``"cost"``: numpy
+        arrays for numeric parameters, CasADi expressions for symbolic ones.
     """
-    w = {c: 1.0 for c in CHANNELS}
+    cues = _cues_of(perceived)
+    w = {c: 1.0 for c in cues}
     if weights is not None:
-        w.update({c: float(v) for c, v in weights.items()})
+        w.update({c: float(v) for c, v in weights.items() if c in cues})
     yv = [complex(v) for v in perceived]
     out = cwa_response(structure, params, eigenvalue, yv)
     terms: dict[str, Any] = {}
     cost: Any = 0.0
-    for k, c in enumerate(CHANNELS):
+    for k, c in enumerate(cues):
         p = complex(perception.response(c, complex(eigenvalue)))
         scale = 1.0 / perception.threshold(c) ** 2
-        diff = out[_OUTPUT[c]] - yv[k]
+        diff = out[CUE_OUTPUTS[c]] - yv[k]
         if isinstance(diff, Cx):
             term = (diff * p).abs2() * scale
         else:
@@ -393,16 +424,17 @@ class PerceivedDistortion:
         return {
             "perception": self.perception,
             "channels": {c: {"vehicle": self.vehicle[c], "simulator": self.simulator[c],
-                             "distortion": self.distortion[c]} for c in CHANNELS},
+                             "distortion": self.distortion[c]} for c in self.distortion},
             "cost": self.cost, "weights": dict(self.weights),
-            "amplitude": {c: abs(complex(a)) for c, a in zip(CHANNELS, self.amplitude)},
+            "amplitude": {c: abs(complex(a)) for c, a in zip(self.distortion, self.amplitude)},
         }
 
 
 def perceived_distortion(washout: Washout, mode: Any, perception: PerceptionModel,
                          amplitude: float = PEAK_PITCH_RATE, channel: str = "q",
                          weights: Mapping[str, float] | None = None) -> PerceivedDistortion:
-    """Perceived eigenmode distortion of ``mode`` (an :class:`emdopt.emd.Eigenmode`).
+    """Perceived eigenmode distortion of ``mode`` (an :class:`emdopt.emd.Eigenmode`); a mode of a
+    six-output model is judged in all six cues (the perception model needs the lateral channels).
 
     The mode is scaled by :func:`scale_mode` (default peak pitch rate 3 deg/s); per channel the
     vehicle's and the simulator's components pass through the perception model at
@@ -410,20 +442,21 @@ def perceived_distortion(washout: Washout, mode: Any, perception: PerceptionMode
     :func:`perceived_terms` for the generic form the tuner differentiates.
     """
     yv = scale_mode(mode.perceived, perception, amplitude, channel)
+    cues = _cues_of(yv)
     lam = complex(mode.eigenvalue)
-    out = cwa_response(washout.structure, washout.params, lam, list(yv))
-    w = {c: 1.0 for c in CHANNELS}
+    out = cwa_response(washout.structure, washout.params if cues == CHANNELS else washout.all_params, lam, list(yv))
+    w = {c: 1.0 for c in cues}
     if weights is not None:
-        w.update({c: float(v) for c, v in weights.items()})
+        w.update({c: float(v) for c, v in weights.items() if c in cues})
     veh, sim, dist = {}, {}, {}
-    for k, c in enumerate(CHANNELS):
+    for k, c in enumerate(cues):
         p = complex(perception.response(c, lam))
         T = perception.threshold(c)
-        ys = complex(out[_OUTPUT[c]])
+        ys = complex(out[CUE_OUTPUTS[c]])
         veh[c] = float(abs(p * yv[k]) / T)
         sim[c] = float(abs(p * ys) / T)
         dist[c] = float(abs(p * (ys - yv[k])) / T)
-    cost = float(sum(w[c] * dist[c] ** 2 for c in CHANNELS))
+    cost = float(sum(w[c] * dist[c] ** 2 for c in cues))
     return PerceivedDistortion(veh, sim, dist, cost, w, yv, perception.name)
 
 
@@ -458,20 +491,22 @@ class PerceivedHistory:
 def perceived_histories(motion: Any, perception: PerceptionModel, hold: str = DEFAULT_HOLD) -> PerceivedHistory:
     """The vehicle's and the simulator's cues of a :class:`emdopt.motion.MotionHistory` through the
     perception models (exact discretisation at the task's step for the given ``hold``, see
-    :data:`HOLDS`; both started at rest)."""
+    :data:`HOLDS`; both started at rest): the three longitudinal cues, or all six of a six-axis
+    history when the model has the lateral channels."""
     t = np.asarray(motion.t, dtype=float)
     if len(t) < 2:
         raise ValueError("a motion history needs at least two samples")
     dt = float(t[1] - t[0])
     if not dt > 0 or np.max(np.abs(np.diff(t) - dt)) > 1e-9 * max(1.0, abs(t[-1])):
         raise ValueError("the motion history's time step must be uniform")
-    veh = np.asarray(motion.vehicle, dtype=float)
-    felt = np.asarray(motion.felt, dtype=float)
+    cues = SIX_AXIS_CUES if np.shape(motion.felt)[1] == len(SIX_AXIS_CUES) and perception.lateral else CHANNELS
+    veh = np.asarray(motion.vehicle, dtype=float)[:, :len(cues)]
+    felt = np.asarray(motion.felt, dtype=float)[:, :len(cues)]
     pv, ps = np.zeros_like(veh), np.zeros_like(felt)
-    for k, c in enumerate(CHANNELS):
+    for k, c in enumerate(cues):
         both = perception.filter(c, dt, hold).apply(np.stack([veh[:, k], felt[:, k]], axis=1))
         pv[:, k], ps[:, k] = both[:, 0], both[:, 1]
-    T = np.array([perception.threshold(c) for c in CHANNELS])
+    T = np.array([perception.threshold(c) for c in cues])
     return PerceivedHistory(t=t, vehicle=pv, simulator=ps, error=(ps - pv) / T, thresholds=T,
                             perception=perception.name)
 
@@ -493,8 +528,9 @@ def task_perceived_error(motion: Any, perception: PerceptionModel, hold: str = D
 def perceived_error_summary(history: PerceivedHistory) -> dict[str, dict[str, float]]:
     """RMS, peak and fraction above threshold of a :class:`PerceivedHistory`'s error."""
     e = np.abs(history.error)
+    cues = SIX_AXIS_CUES if e.shape[1] == len(SIX_AXIS_CUES) else CHANNELS
     return {c: {"rms": float(np.sqrt(np.mean(e[:, k] ** 2))), "peak": float(e[:, k].max()),
-                "above_threshold": float(np.mean(e[:, k] > 1.0))} for k, c in enumerate(CHANNELS)}
+                "above_threshold": float(np.mean(e[:, k] > 1.0))} for k, c in enumerate(cues)}
 
 
 # --------------------------------------------------------------------------------------------
@@ -523,12 +559,18 @@ def load_perception(path: str | os.PathLike) -> PerceptionModel:
     doc = ck.mapping(load_yaml(path), "")
     ck.keys(doc, "", ["name", "channels"], ["description", "source"])
     chd = ck.mapping(doc["channels"], "channels", ck.line_of(doc, "channels"))
-    ck.keys(chd, "channels", list(CHANNELS))
+    ck.keys(chd, "channels", list(CHANNELS), list(LATERAL_CHANNELS))
+    lateral = [c for c in LATERAL_CHANNELS if c in chd]
+    if lateral and len(lateral) < len(LATERAL_CHANNELS):
+        missing = [c for c in LATERAL_CHANNELS if c not in chd]
+        ck.fail("channels", f"has lateral channel(s) {', '.join(lateral)} but not {', '.join(missing)}: give all "
+                f"of {', '.join(LATERAL_CHANNELS)} or none", ck.line_of(doc, "channels"))
     channels = {}
-    for c in CHANNELS:
+    for c in CHANNELS + tuple(lateral):
         pre = f"channels.{c}"
         m = ck.mapping(chd[c], pre, ck.line_of(chd, c))
-        tkey = "threshold_deg_s" if c == "q" else "threshold_m_s2"
+        rotational = c in ROTATIONAL_CHANNELS
+        tkey = "threshold_deg_s" if rotational else "threshold_m_s2"
         ck.keys(m, pre, ["gain", "lag_time_constants_s", tkey],
                 ["differentiations", "lead_time_constants_s", "organ", "source"])
         gain = ck.number(m, "gain", pre, lo=0, lo_open=True)
@@ -547,10 +589,10 @@ def load_perception(path: str | os.PathLike) -> PerceptionModel:
         if d + len(leads) > len(lags):
             ck.fail(pre, f"transfer function is improper: differentiations ({d}) + leads ({len(leads)}) exceed "
                     f"lags ({len(lags)})", ck.line_of(chd, c))
-        unit = "deg/s" if c == "q" else "m/s^2"
+        unit = "deg/s" if rotational else "m/s^2"
         thr = ck.number(m, tkey, pre, lo=0, lo_open=True, unit=unit)
         channels[c] = ChannelModel(gain=gain, differentiations=d, leads=leads, lags=lags,
-                                   threshold=math.radians(thr) if c == "q" else thr,
+                                   threshold=math.radians(thr) if rotational else thr,
                                    organ=ck.text(m, "organ", pre, default=""), source=ck.text(m, "source", pre, default=""))
     return PerceptionModel(name=ck.text(doc, "name"), channels=channels, description=ck.text(doc, "description", default=""),
                            source=ck.text(doc, "source", default=""), path=str(path))

@@ -15,14 +15,26 @@ from typing import Sequence
 
 import numpy as np
 
-from ..platform import HexapodPlatform
+from ..hexapod import LegCurvature, PoseCurvature, leg_derivatives  # noqa: F401  (re-exported)
 from .sensitivity import TaskInput, WashoutSensitivity
 
 SIGNALS = ("x_s", "z_s", "theta_s", "xd_s", "zd_s", "q_s", "q_tc", "fx_s", "fz_s")
-"""Washout outputs the constraints and the perceived task error use; leg lengths follow them as
-signals 9 .. 14."""
+"""Washout outputs the constraints and the perceived task error use; the platform's limited signals
+(a hexapod's leg lengths) follow them as signals 9 .. 14."""
+
+LATERAL_SIGNALS = ("y_s", "phi_s", "psi_s", "yd_s", "p_s", "r_s", "p_tc", "fy_s")
+"""Washout outputs a six-axis problem adds after :data:`SIGNALS` (sway, roll and yaw attitude, sway
+rate, roll and yaw rate, roll tilt-coordination rate, sway specific force)."""
+
+SIGNALS_6 = SIGNALS + LATERAL_SIGNALS
+"""The washout outputs of a six-axis problem."""
 
 N_OUT = len(SIGNALS)
+
+
+def signals_of(six_axis: bool = False) -> tuple[str, ...]:
+    """The washout outputs a problem computes: :data:`SIGNALS`, or :data:`SIGNALS_6` in six axes."""
+    return SIGNALS_6 if six_axis else SIGNALS
 
 
 @dataclass(frozen=True)
@@ -37,47 +49,34 @@ class Peak:
     with_margin: bool  # the length margin is subtracted from the upper bound at solve time
     tilt: bool  # the tilt-rate constraint (scaled at solve time)
     usage: tuple[float, float] | None = None  # stroke fraction = a * g + b
+    roll_tilt: bool = False  # the roll tilt-rate constraint (scaled at solve time)
 
 
 def describe(structure, platform, samples: Sequence[int], check_rates: bool, tilt_rate_limit: float,
-             smoothing: float, room: float) -> list[Peak]:
+             smoothing: float, room: float, six_axis: bool = False,
+             roll_tilt_rate_limit: float | None = None) -> list[Peak]:
     """The constraints of a tuning problem, task by task (``samples``: each task's length at the
-    NLP step; a difference needs more samples than its order)."""
+    NLP step; a difference needs more samples than its order): the platform's limits
+    (:meth:`emdopt.platform.HexapodPlatform.limit_rows`, :meth:`emdopt.platform.BoxPlatform.limit_rows`)
+    and the tilt-rate limit of each tilt coordination (pitch; in six axes also roll, with
+    ``roll_tilt_rate_limit`` [rad/s], default ``tilt_rate_limit``). Each row's smoothing is
+    ``smoothing`` times the row's scale (for the legs the platform's room to its nearest limit,
+    ``room``, which the platform states itself)."""
+    names = signals_of(six_axis) + platform.limited_signals(six_axis)
+    index = {nm: i for i, nm in enumerate(names)}
+    roll_limit = tilt_rate_limit if roll_tilt_rate_limit is None else roll_tilt_rate_limit
     peaks: list[Peak] = []
     for t, N in enumerate(samples):
-        if isinstance(platform, HexapodPlatform):
-            j, neutrals = platform.jacks, platform.geometry.neutral_lengths()
-            s_len = smoothing * room
-            for i in range(6):
-                neutral = float(neutrals[i])
-                up, down = j.max_length - neutral, neutral - j.min_length
-                peaks.append(Peak(t, ((N_OUT + i, 1.0),), 0, s_len, j.max_length, True, False, (1 / up, -neutral / up)))
-                peaks.append(Peak(t, ((N_OUT + i, -1.0),), 0, s_len, -j.min_length, True, False,
-                                  (1 / down, neutral / down)))
-            legs = tuple((N_OUT + i, s) for i in range(6) for s in (1.0, -1.0))
-            if check_rates and j.max_velocity is not None and N > 1:
-                peaks.append(Peak(t, legs, 1, smoothing * j.max_velocity, j.max_velocity, False, False))
-            if check_rates and j.max_acceleration is not None and N > 2:
-                peaks.append(Peak(t, legs, 2, smoothing * j.max_acceleration, j.max_acceleration, False, False))
-        else:
-            for k, axis in enumerate(("x", "z", "theta")):
-                lim = platform.axes.get(axis)
-                if lim is None:
-                    continue
-                bounds = [abs(b) for b in (lim.min, lim.max) if b is not None]
-                smooth = smoothing * (min(bounds) if bounds else 1.0)
-                length = axis != "theta"
-                if lim.max is not None:
-                    peaks.append(Peak(t, ((k, 1.0),), 0, smooth, lim.max, length, False, (1 / lim.max, 0.0)))
-                if lim.min is not None:
-                    peaks.append(Peak(t, ((k, -1.0),), 0, smooth, -lim.min, length, False, (-1 / lim.min, 0.0)))
-                if check_rates and lim.max_velocity is not None:
-                    v = SIGNALS.index("q_s" if axis == "theta" else ("xd_s", "zd_s")[k])
-                    peaks.append(Peak(t, ((v, 1.0), (v, -1.0)), 0, smoothing * lim.max_velocity, lim.max_velocity,
-                                      False, False))
+        for row in platform.limit_rows(six_axis, check_rates, N):
+            peaks.append(Peak(t, tuple((index[nm], sg) for nm, sg in row.terms), row.diff, smoothing * row.scale,
+                              row.upper, row.with_margin, False, row.usage))
         if structure.tilt:
-            q = SIGNALS.index("q_tc")
+            q = index["q_tc"]
             peaks.append(Peak(t, ((q, 1.0), (q, -1.0)), 0, smoothing * tilt_rate_limit, tilt_rate_limit, False, True))
+        if six_axis and structure.roll_tilt:
+            p = index["p_tc"]
+            peaks.append(Peak(t, ((p, 1.0), (p, -1.0)), 0, smoothing * roll_limit, roll_limit, False, False,
+                              roll_tilt=True))
     return peaks
 
 
@@ -103,54 +102,6 @@ def difference_adjoint(w: np.ndarray, order: int, h: float, N: int) -> np.ndarra
         out[1:-1] -= 2 * w / (h * h)
         out[:-2] += w / (h * h)
     return out
-
-
-def leg_derivatives(geometry, x: np.ndarray, z: np.ndarray, theta: np.ndarray):
-    """Leg lengths (N x 6) with their gradients (N x 6 x 3) with respect to the pose (x, z, theta)
-    of the reference point (:meth:`emdopt.hexapod.HexapodGeometry.leg_vectors` differentiated by
-    hand), and a :class:`LegCurvature` for their Hessians."""
-    lx, ly, lz, qx, qz = geometry.leg_vectors(x, z, theta)
-    L = np.sqrt(lx * lx + ly * ly + lz * lz)
-    # d lx = (1, 0, qz), d lz = (0, 1, -qx); d2 lx / d theta2 = -qx, d2 lz / d theta2 = -qz
-    grad = np.stack([lx, lz, lx * qz - lz * qx], axis=-1) / L[..., None]
-    return L, grad, LegCurvature(L, grad, qx, qz, -(lx * qx + lz * qz))
-
-
-@dataclass
-class LegCurvature:
-    """Second derivatives of the leg lengths with respect to the pose,
-    ``(dlx dlx^T + dlz dlz^T + lx d2lx + lz d2lz - grad grad^T) / L``, kept in parts."""
-
-    L: np.ndarray
-    grad: np.ndarray
-    qx: np.ndarray
-    qz: np.ndarray
-    second: np.ndarray  # lx d2lx + lz d2lz (the theta-theta entry)
-
-    def weighted(self, w: np.ndarray) -> np.ndarray:
-        """``sum_l w[k, l] d2 L[k, l] / dpose^2`` (N x 3 x 3) for weights ``w`` (N x 6)."""
-        c = w / self.L
-        M = -np.matmul((self.grad * c[..., None]).transpose(0, 2, 1), self.grad)
-        sc = c.sum(axis=1)
-        M[:, 0, 0] += sc
-        M[:, 1, 1] += sc
-        cqz, cqx = (c * self.qz).sum(axis=1), (c * self.qx).sum(axis=1)
-        M[:, 0, 2] += cqz
-        M[:, 2, 0] += cqz
-        M[:, 1, 2] -= cqx
-        M[:, 2, 1] -= cqx
-        M[:, 2, 2] += (c * (self.qx * self.qx + self.qz * self.qz + self.second)).sum(axis=1)
-        return M
-
-    def full(self) -> np.ndarray:
-        """The Hessians themselves (N x 6 x 3 x 3)."""
-        N = self.L.shape[0]
-        out = np.empty((N, 6, 3, 3))
-        for l in range(6):
-            w = np.zeros((N, 6))
-            w[:, l] = 1.0
-            out[:, l] = self.weighted(w)
-        return out
 
 
 @dataclass
@@ -189,13 +140,21 @@ class NumericPeaks:
     """
 
     def __init__(self, sensitivity: WashoutSensitivity, inputs: Sequence[np.ndarray], peaks: Sequence[Peak],
-                 platform, step: float, task_cost: "PerceivedTaskCost | None" = None) -> None:
+                 platform, step: float, task_cost: "PerceivedTaskCost | None" = None,
+                 six_axis: bool = False) -> None:
         self.task_cost = task_cost
         self.sens = sensitivity
         self.tasks = [TaskInput(U) for U in inputs]
         self.peaks = list(peaks)
-        self.geometry = platform.geometry if isinstance(platform, HexapodPlatform) else None
-        self.n_signals = N_OUT + (6 if self.geometry is not None else 0)
+        self.platform = platform
+        signals = signals_of(six_axis)
+        self.n_out = len(signals)
+        self.n_limited = len(platform.limited_signals(six_axis))
+        # the pose columns the platform's limited signals depend on (a slice when contiguous)
+        cols = [signals.index(nm) for nm in platform.pose_signals(six_axis)]
+        contiguous = bool(cols) and cols == list(range(cols[0], cols[0] + len(cols)))
+        self._pose = slice(cols[0], cols[0] + len(cols)) if contiguous else np.array(cols, dtype=int)
+        self.n_signals = self.n_out + self.n_limited
         self.h = step
         self.p = sensitivity.p
         self.groups = []
@@ -229,14 +188,14 @@ class NumericPeaks:
         res = self.sens.evaluate(theta, self.tasks, order)
         for r in res:
             Y = r.Y
-            if self.geometry is None:
+            if not self.n_limited:
                 r.S, r.dS, r.legs = Y, r.dY, None
             elif not order:
-                r.S = np.concatenate([Y, self.geometry.legs(Y[:, 0], Y[:, 1], Y[:, 2])[0]], axis=1)
+                r.S = np.concatenate([Y, self.platform.limited_values(Y[:, self._pose])], axis=1)
             else:
-                L, JL, curvature = leg_derivatives(self.geometry, Y[:, 0], Y[:, 1], Y[:, 2])
+                L, JL, curvature = self.platform.limited_derivatives(Y[:, self._pose])
                 r.S = np.concatenate([Y, L], axis=1)
-                r.dS = np.concatenate([r.dY, np.matmul(JL, r.dY[:, 0:3, :])], axis=1)
+                r.dS = np.concatenate([r.dY, np.matmul(JL, r.dY[:, self._pose, :])], axis=1)
                 r.legs = (JL, curvature)
         if known:
             g, pis = self._g, self._pi
@@ -312,13 +271,13 @@ class NumericPeaks:
             w = difference_adjoint(pi, gr.diff, self.h, r.N) * (gr.signs * m[gr.row_of])
             np.add.at(weights[gr.task].T, gr.cols, w.T)
         for r, w in zip(self._res, weights):
-            wY = w[:, :N_OUT].copy()
+            wY = w[:, :self.n_out].copy()
             if r.legs is not None:
                 JL, curvature = r.legs
-                wL = w[:, N_OUT:]
-                wY[:, 0:3] += np.matmul(wL[:, None, :], JL)[:, 0, :]
-                M = curvature.weighted(wL)  # (N, 3, 3)
-                dYp = r.dY[:, 0:3, :]
+                wL = w[:, self.n_out:]
+                wY[:, self._pose] += np.matmul(wL[:, None, :], JL)[:, 0, :]
+                M = curvature.weighted(wL)  # (N, k, k) for a pose of k components
+                dYp = r.dY[:, self._pose, :]
                 H += np.tensordot(dYp, np.matmul(M, dYp), ([0, 1], [0, 1]))
             if np.any(wY):
                 H += r.contract(wY)
@@ -339,30 +298,35 @@ class PerceivedTaskCost:
     ----------
     perception : PerceptionModel
     inputs : sequence of ndarray
-        Each task's washout input (samples x 3: q_v [rad/s], fx_v, fz_v [m/s^2]) at the NLP step.
+        Each task's washout input (samples x 3: q_v [rad/s], fx_v, fz_v [m/s^2]; six-axis samples
+        x 6, then p_v, r_v [rad/s], fy_v [m/s^2]) at the NLP step.
     tasks : sequence of int
         Position of each of these tasks in the sensitivity's task list.
     step : float
         NLP step [s].
     hold : str
         Hold of the perception filters (:data:`emdopt.perception.HOLDS`).
+    six_axis : bool
+        Judge the six cues q, fx, fz, p, r, fy (the perception model needs the lateral channels).
     """
 
     def __init__(self, perception, inputs: Sequence[np.ndarray], tasks: Sequence[int], step: float,
-                 hold: str | None = None) -> None:
+                 hold: str | None = None, six_axis: bool = False) -> None:
         from ..perception import CHANNELS, DEFAULT_HOLD
+        from ..washout import SIX_AXIS_CUES
 
-        self.channels = CHANNELS
-        self.filters = [perception.filter(c, step, hold or DEFAULT_HOLD) for c in CHANNELS]
-        self.thresholds = np.array([perception.threshold(c) for c in CHANNELS])
-        self.cols = [SIGNALS.index(f"{c}_s") for c in CHANNELS]
+        channels = SIX_AXIS_CUES if six_axis else CHANNELS
+        self.channels = channels
+        self.filters = [perception.filter(c, step, hold or DEFAULT_HOLD) for c in channels]
+        self.thresholds = np.array([perception.threshold(c) for c in channels])
+        self.cols = [signals_of(six_axis).index(f"{c}_s") for c in channels]
         self.tasks = list(tasks)
         self.reference = [np.stack([F.apply(np.asarray(U, dtype=float)[:, k]) for k, F in enumerate(self.filters)], axis=1)
                           for U in inputs]
         self._memo = None  # (the results, their errors, filtered derivatives): one point's work
 
     def errors(self, res) -> list[np.ndarray]:
-        """Perceived errors ``e`` (samples x 3) [threshold units] of each task."""
+        """Perceived errors ``e`` (samples x channels) [threshold units] of each task."""
         memo = self._memo
         if memo is not None and memo[0] is res:
             # the value, gradient and Hessian at one point filter the same outputs once
@@ -384,7 +348,7 @@ class PerceivedTaskCost:
         return cache[(t, k)]
 
     def terms(self, res) -> np.ndarray:
-        """``mean_k e^2`` per task and channel (tasks x 3)."""
+        """``mean_k e^2`` per task and channel (tasks x channels)."""
         return np.array([np.mean(e * e, axis=0) for e in self.errors(res)])
 
     def value(self, res) -> float:

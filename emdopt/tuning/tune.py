@@ -40,12 +40,13 @@ from ..constants import DEFAULT_TILT_RATE_LIMIT
 from ..emd import Eigenmode, distortion, distortion_ratios
 from ..errors import ConfigError, InfeasibleError, SolverError
 from ..motion import simulate_washout
-from .peaks import SIGNALS, NumericPeaks, PerceivedTaskCost, describe, difference
+from .peaks import NumericPeaks, PerceivedTaskCost, describe, difference, signals_of
 from ..perception import DEFAULT_PERCEPTION, PEAK_PITCH_RATE, PerceptionModel, perceived_distortion, perceived_terms, scale_mode
-from ..platform import HexapodPlatform, WorkspaceUsage, room_m, workspace_usage
+from ..platform import WorkspaceUsage, room_m, workspace_usage
 from ..tasks import TaskHistory
 from .sensitivity import WashoutSensitivity, discrete, norm_bound
-from ..washout import CUES, OUTPUTS, PARAMETERS, Washout, WashoutStructure, state_space, unit_of
+from ..washout import (ALL_PARAMETERS, CUES, SIX_AXIS_CUES, SIX_AXIS_INPUTS, SIX_AXIS_OUTPUTS, Washout,
+                       WashoutStructure, state_space, unit_of)
 
 _CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 
@@ -121,13 +122,30 @@ class TuningConfig:
     its largest component in perception thresholds (:func:`emdopt.emd.ill_conditioned`)."""
     sinacori_boundaries: Mapping[str, Mapping[str, Any]] | None = None
     """Override of :data:`emdopt.sinacori.SCHROEDER_1999` (None: the shipped, unverified table)."""
+    vehicle: str | None = None
+    """Vehicle the problem is posed for (shipped name or path; None: the caller's, ``ch47``)."""
+    trim_kt: float | None = None
+    """Trim airspeed [kt] (None: the vehicle file's default trim)."""
+    axes: str = "longitudinal"
+    """``longitudinal`` (q, fx, fz) or ``all``: the coupled six-axis vehicle, the six-axis washout and
+    the six cues q, fx, fz, p, r, fy (docs/tuning.md, "Six axes")."""
+    roll_tilt_rate_limit: float = DEFAULT_TILT_RATE_LIMIT
+    """Limit on the roll tilt-coordination rate ``p_tc`` [rad/s] (six axes)."""
+    mode_channel: str = "q"
+    """Channel a mode is scaled on for the perceived distortion (``mode_amplitude`` is its peak):
+    ``q`` (default), or in six axes ``p`` or ``r`` (a Dutch roll by its roll or yaw rate)."""
 
     lines: Mapping[str, int] = field(default_factory=dict, compare=False, repr=False)
     """Line of each key in the tuning file (``platform``, ``tasks[2]``, ``step_s``, ...), for messages."""
 
     @property
     def free(self) -> tuple[str, ...]:
-        return tuple(p for p in PARAMETERS if p in self.bounds)
+        return tuple(p for p in ALL_PARAMETERS if p in self.bounds)
+
+    @property
+    def six_axis(self) -> bool:
+        """The problem is posed on the six-axis vehicle and washout (``axes: all``)."""
+        return self.axes == "all"
 
     def where(self, key: str) -> str:
         """``file:line: key`` of a key of the tuning file (``key`` alone without a file), the
@@ -164,9 +182,10 @@ class SolverSettings:
 
 
 def cost_terms(ratios: Mapping[str, Any], weights: Mapping[str, float]) -> Any:
-    """``sum_c w_c |r_c - 1|^2`` for complex ratios (numbers or :class:`Cx` expressions)."""
+    """``sum_c w_c |r_c - 1|^2`` for complex ratios (numbers or :class:`Cx` expressions) of the three
+    longitudinal cues or the six cues of a six-axis mode."""
     total = 0
-    for c in CUES:
+    for c in (SIX_AXIS_CUES if len(ratios) == len(SIX_AXIS_CUES) else CUES):
         r = ratios[c]
         if isinstance(r, Cx):
             d = (r.re - 1) * (r.re - 1) + r.im * r.im
@@ -203,17 +222,19 @@ def modal_cost_expression(config: TuningConfig, params: Mapping[str, Any], modes
             r = distortion_ratios(config.structure, params, Cx.of(mode.eigenvalue), list(mode.perceived))
             total = total + w * cost_terms(r, config.weights)
         else:
-            yv = scale_mode(mode.perceived, perception, config.mode_amplitude)
+            yv = scale_mode(mode.perceived, perception, config.mode_amplitude, config.mode_channel)
             total = total + w * perceived_terms(config.structure, params, complex(mode.eigenvalue), yv, perception,
                                                 config.perceived_weights)["cost"]
     return total
 
 
 def perceived_modal_cost(washout: Washout, modes: Sequence[tuple[Eigenmode, float]], perception: PerceptionModel,
-                         amplitude: float = PEAK_PITCH_RATE, weights: Mapping[str, float] | None = None) -> float:
+                         amplitude: float = PEAK_PITCH_RATE, weights: Mapping[str, float] | None = None,
+                         channel: str = "q") -> float:
     """``sum_m w_m sum_c w_c d_c^2`` by the ``emdopt evaluate`` code path
-    (:func:`emdopt.perception.perceived_distortion`) [threshold units squared]."""
-    return float(sum(w * perceived_distortion(washout, mode, perception, amplitude, weights=weights).cost
+    (:func:`emdopt.perception.perceived_distortion`, each mode scaled to ``amplitude`` on
+    ``channel``; a six-axis mode in all six cues) [threshold units squared]."""
+    return float(sum(w * perceived_distortion(washout, mode, perception, amplitude, channel, weights=weights).cost
                      for mode, w in modes))
 
 
@@ -231,7 +252,8 @@ def tuning_cost(washout: Washout, config: TuningConfig, modes: Sequence[tuple[Ei
         modal = emd_cost(washout, modes, config.weights)
     else:
         perception = perception or _perception(config)
-        modal = perceived_modal_cost(washout, modes, perception, config.mode_amplitude, config.perceived_weights)
+        modal = perceived_modal_cost(washout, modes, perception, config.mode_amplitude, config.perceived_weights,
+                                     config.mode_channel)
     task = 0.0
     if wt:
         perception = perception or _perception(config)
@@ -359,6 +381,11 @@ class TuningProblem:
         formulation = formulation or settings.formulation
         if formulation not in ("numeric", "symbolic"):
             raise ValueError(f"formulation must be 'numeric' or 'symbolic', not {formulation!r}")
+        six = self.six_axis = config.six_axis
+        if six and formulation == "numeric":
+            # the sensitivity recursions (emdopt.tuning.sensitivity) are written for the three
+            # longitudinal washout inputs: a six-axis problem is differentiated by CasADi
+            formulation = "symbolic"
         if config.cost not in COSTS:
             raise ValueError(f"cost must be one of {', '.join(COSTS)}, not {config.cost!r}")
         self.config = config
@@ -366,6 +393,14 @@ class TuningProblem:
         self.platform = platform
         self.histories = list(histories)
         self.perception = perception if perception is not None else _perception(config)
+        if six and not self.perception.lateral:
+            raise ConfigError(f"{config.where('perceived')}: perception model {self.perception.name!r} has no lateral "
+                              "channels (p, r, fy): a six-axis tuning needs them (configs/perception/README.md)")
+        for h in self.histories:
+            if (h.washout_input.shape[1] == len(SIX_AXIS_INPUTS)) != six:
+                raise ConfigError(f"{config.where('axes')}: task {h.name!r} has {h.washout_input.shape[1]} washout "
+                                  f"inputs but the problem is {'six-axis' if six else 'longitudinal'}: build the "
+                                  f"vehicle model with axes={'all' if six else 'longitudinal'}")
         self.settings = settings
         self.margin_m = config.margin_m if margin_m is None else margin_m
         self.formulation = formulation
@@ -384,11 +419,13 @@ class TuningProblem:
         n_cost = len(cost_tasks) if self.task_weight else 0
         inputs = [self._task_inputs(h) for h in cost_tasks]
         self.cost_tasks = [h.name for h in cost_tasks[:n_cost]] if n_cost else []
-        self.task_term = PerceivedTaskCost(self.perception, inputs[:n_cost], range(n_cost), config.step_s) if n_cost else None
-        has_states = state_space(config.structure, params).A.shape[0] > 0
+        self.task_term = (PerceivedTaskCost(self.perception, inputs[:n_cost], range(n_cost), config.step_s, six_axis=six)
+                          if n_cost else None)
+        has_states = self._state_space(params).A.shape[0] > 0
         n_con = len(self.histories)
         self.peaks = describe(config.structure, platform, [U.shape[0] for U in inputs[:n_con]], config.check_rates,
-                              config.tilt_rate_limit, SMOOTHING, room_m(platform)) if has_states else []
+                              config.tilt_rate_limit, SMOOTHING, room_m(platform), six_axis=six,
+                              roll_tilt_rate_limit=config.roll_tilt_rate_limit) if has_states else []
         self.n_peaks = len(self.peaks)
         # Sinacori-Schroeder levels: smooth constraints on H(j1), parameters only (CasADi derivatives)
         from ..sinacori import fidelity_constraints
@@ -408,7 +445,7 @@ class TuningProblem:
             for mode, _ in self.modes:
                 r = distortion_ratios(config.structure, params, Cx.of(mode.eigenvalue), list(mode.perceived))
                 faint = ill_conditioned(mode)
-                for ch in CUES:
+                for ch in r:
                     if faint.get(ch):
                         continue
                     e = ca.SX(r[ch].re if isinstance(r[ch], Cx) else np.real(r[ch]))
@@ -427,6 +464,7 @@ class TuningProblem:
         self.lbg = np.array([-np.inf] * self.n_peaks + [lo for _, lo, _ in fid], dtype=float)
         self._with_margin = np.array([pk.with_margin for pk in self.peaks] + [False] * self.n_fidelity, dtype=bool)
         self._tilt = np.array([pk.tilt for pk in self.peaks] + [False] * self.n_fidelity, dtype=bool)
+        self._roll_tilt = np.array([pk.roll_tilt for pk in self.peaks] + [False] * self.n_fidelity, dtype=bool)
         self._scaled = np.array([not pk.with_margin for pk in self.peaks] + [False] * self.n_fidelity, dtype=bool)
         # Tie-break: the EMD cost alone is flat along families of sets (e.g. heave filters with the
         # same H(lambda)); a tiny weight on the mean workspace use picks the one that moves least.
@@ -437,7 +475,7 @@ class TuningProblem:
         self._callbacks: list = []
         self.modal_function = ca.Function("modal_cost", [P], [cost])
         if formulation == "symbolic" and (self.peaks or self.task_term):
-            n_states = state_space(config.structure, params).A.shape[0]
+            n_states = self._state_space(params).A.shape[0]
             samples = sum(U.shape[0] for U in inputs[:max(n_con, n_cost)])
             if samples * max(n_states, 1) > SYMBOLIC_MAX_SIZE:
                 raise SolverError(f"the symbolic formulation refuses {samples} samples x {n_states} washout states "
@@ -459,7 +497,7 @@ class TuningProblem:
                 nlp = {"x": P, "f": f, "g": ca.vertcat(g, gfid)}
                 self.solver = ca.nlpsol("tune", "ipopt", nlp, self.settings.ipopt_options())
         else:
-            sens = WashoutSensitivity(config.structure, params, P, config.step_s, SIGNALS, (self.lbx, self.ubx))
+            sens = WashoutSensitivity(config.structure, params, P, config.step_s, signals_of(), (self.lbx, self.ubx))
             self.numeric = NumericPeaks(sens, inputs[:max(n_con, n_cost)], self.peaks, platform, config.step_s,
                                         self.task_term)
             num = self.numeric
@@ -475,6 +513,12 @@ class TuningProblem:
     @property
     def n_variables(self) -> int:
         return len(self.free)
+
+    def _state_space(self, params: Mapping[str, Any]):
+        """The washout's realisation for this problem: longitudinal, or driven by all six inputs."""
+        if self.six_axis:
+            return state_space(self.config.structure, params, outputs=SIX_AXIS_OUTPUTS, inputs=SIX_AXIS_INPUTS)
+        return state_space(self.config.structure, params)
 
     def _numeric_solver(self, P: ca.SX, cost: ca.SX):
         """IPOPT on the numeric constraints: the modal cost and the fidelity constraints are
@@ -534,28 +578,32 @@ class TuningProblem:
         return ca.nlpsol("tune", "ipopt", {"x": x, "f": f, "g": gx}, opts)
 
     def _symbolic_signals(self, P: ca.SX, params: Mapping[str, Any], inputs: Sequence[np.ndarray]) -> list:
-        """The signals of :data:`SIGNALS` (and the leg lengths on a hexapod) along each task, as
-        CasADi expressions (signals x samples), by the exact zero-order hold of the washout."""
-        ss = state_space(self.config.structure, params)
+        """The signals of :func:`emdopt.tuning.peaks.signals_of` (and the platform's limited signals:
+        a hexapod's leg lengths) along each task, as CasADi expressions (signals x samples), by the
+        exact zero-order hold of the washout."""
+        ss = self._state_space(params)
         n = ss.A.shape[0]
-        rows = [OUTPUTS.index(nm) for nm in SIGNALS]
+        signals = signals_of(self.six_axis)
+        rows = [ss.outputs.index(nm) for nm in signals]
         h = self.config.step_s
         C, D = ca.SX(ss.C)[rows, :], ca.SX(ss.D)[rows, :]
         legs = None
-        if isinstance(self.platform, HexapodPlatform):
-            geo = self.platform.geometry
-            q3 = ca.SX.sym("pose", 3)
-            legs = ca.Function("legs", [q3], [ca.vertcat(*geo.leg_lengths(q3[0], q3[1], q3[2], ca.cos, ca.sin, ca.sqrt))])
+        pose_rows = [signals.index(nm) for nm in self.platform.pose_signals(self.six_axis)]
+        if self.platform.limited_signals(self.six_axis):
+            q = ca.SX.sym("pose", len(pose_rows))
+            pose = [q[i] for i in range(len(pose_rows))]
+            legs = ca.Function("legs", [q], [ca.vertcat(*self.platform.limited_expressions(pose, ca.cos, ca.sin,
+                                                                                            ca.sqrt))])
         step = None
         if n:
             # numeric when every parameter is fixed: casadi matrices either way
             A, B = ca.SX(ss.A), ca.SX(ss.B)
             AB = ca.horzcat(A, B)
             Phi, Gam = discrete(A, B, h, None if AB.is_constant() else norm_bound(AB, P, self.lbx, self.ubx))
-            xk, uk = ca.SX.sym("x", n), ca.SX.sym("u", 3)
+            xk, uk = ca.SX.sym("x", n), ca.SX.sym("u", ss.B.shape[1])
             Pm, Gm = ca.SX.sym("Phi", Phi.sparsity()), ca.SX.sym("Gam", Gam.sparsity())
             step = ca.Function("step", [xk, uk, Pm, Gm], [Pm @ xk + Gm @ uk])
-        signals = []
+        out = []
         for U in inputs:
             N = U.shape[0]
             if n:
@@ -564,8 +612,9 @@ class TuningProblem:
                 Y = C @ states + D @ ca.DM(U.T)
             else:
                 Y = D @ ca.DM(U.T)
-            signals.append(ca.vertcat(Y, legs.map(N)(Y[0:3, :])) if legs is not None else Y)
-        return signals
+            pose = Y[0:3, :] if pose_rows == [0, 1, 2] else Y[pose_rows, :]
+            out.append(ca.vertcat(Y, legs.map(N)(pose)) if legs is not None else Y)
+        return out
 
     def _symbolic(self, signals: Sequence) -> ca.SX:
         """The constraints as one CasADi expression over every sample of every task.
@@ -689,6 +738,10 @@ class TuningProblem:
                 d = -tilt_scale * float(lam_g[self._tilt].sum())  # per rad/s
                 out.append(LimitSensitivity("tilt_rate_limit", math.degrees(self.config.tilt_rate_limit), "deg/s",
                                             d * math.pi / 180))
+            if np.any(self._roll_tilt):
+                d = -tilt_scale * float(lam_g[self._roll_tilt].sum())
+                out.append(LimitSensitivity("roll_tilt_rate_limit", math.degrees(self.config.roll_tilt_rate_limit),
+                                            "deg/s", d * math.pi / 180))
         if rec.lam_x is not None:
             idx = {p: i for i, p in enumerate(self.free)}
             for ab in self.active_bounds(x, tol):
@@ -791,7 +844,7 @@ def start_points(config: TuningConfig, baselines: Mapping[str, Washout]) -> list
         starts.append(("config", inset(np.array([config.starts_at.get(p, m) for p, m in zip(free, mid)]))))
     if config.published_starts:
         for name, w in baselines.items():
-            starts.append((name, inset(np.array([w.params.get(p, m) for p, m in zip(free, mid)]))))
+            starts.append((name, inset(np.array([w.all_params.get(p, m) for p, m in zip(free, mid)]))))
     rng = np.random.default_rng(config.seed)
     for k in range(config.spread_starts):
         starts.append((f"spread {k + 1}", lo + (hi - lo) * rng.uniform(0.15, 0.85, len(free))))
@@ -802,10 +855,10 @@ def start_points(config: TuningConfig, baselines: Mapping[str, Washout]) -> list
 
 def least_motion(config: TuningConfig) -> dict[str, float]:
     """The set within the bounds that moves the platform least: gains at their minimum, high-pass
-    frequencies at their maximum, tilt low-pass at its minimum."""
+    frequencies at their maximum, tilt low-passes (pitch and roll) at their minimum."""
     out = dict(config.fixed)
     for p, (lo, hi) in config.bounds.items():
-        if p.endswith("gain") or p.startswith("tilt."):
+        if p.endswith("gain") or p.startswith(("tilt.", "roll_tilt.")):
             out[p] = lo
         elif p.endswith("frequency"):
             out[p] = hi
@@ -839,7 +892,7 @@ def tune(config: TuningConfig, modes: Sequence[tuple[Eigenmode, float]], platfor
     say = progress or (lambda msg: None)
     settings = settings or SolverSettings()
     perception = perception if perception is not None else _perception(config)
-    _check_margin(platform, config.margin_m)
+    _check_margin(platform, config.margin_m, config.six_axis)
     if config.free and histories:
         say("checking the least-motion set within the bounds with the plain simulator")
         check_least_motion(config, platform, histories)
@@ -894,7 +947,8 @@ def tune(config: TuningConfig, modes: Sequence[tuple[Eigenmode, float]], platfor
             status, iters = best.status, best.iterations
         washout = Washout(name=name, structure=config.structure, params=problem.params(x_best),
                           tilt_rate_limit=config.tilt_rate_limit,
-                          description=f"EMD-optimised set ({config.name} tuning, platform {platform.name})")
+                          description=f"EMD-optimised set ({config.name} tuning, platform {platform.name})",
+                          roll_tilt_rate_limit=config.roll_tilt_rate_limit)
         usage, limited, motions = simulate_tasks(washout, platform, histories, config.margin_m, config.check_rates)
         failing = [i for i, h in enumerate(histories) if not usage[h.name].feasible or limited[h.name]]
 
@@ -903,7 +957,7 @@ def tune(config: TuningConfig, modes: Sequence[tuple[Eigenmode, float]], platfor
             parts = problem.cost_parts(x_eval)
             parts["ratio"] = emd_cost(washout, modes, config.weights)
             parts["perceived_modal"] = perceived_modal_cost(washout, modes, perception, config.mode_amplitude,
-                                                            config.perceived_weights)
+                                                            config.perceived_weights, config.mode_channel)
             if config.cost == "ratio":
                 total = parts["ratio"] * problem.modal_weight + problem.task_weight * parts["task"]
             else:
@@ -959,7 +1013,8 @@ def check_least_motion(config: TuningConfig, platform, histories: Sequence[TaskH
         The least-motion set crosses a limit: the message names the task, the stroke the set needs
         [% of the stroke within the margin], the first limit crossed and when [s].
     """
-    least = Washout("least-motion", config.structure, least_motion(config), config.tilt_rate_limit)
+    least = Washout("least-motion", config.structure, least_motion(config), config.tilt_rate_limit,
+                    roll_tilt_rate_limit=config.roll_tilt_rate_limit)
     usage, _ = verify(least, platform, histories, config.margin_m, config.check_rates)
     bad = {k: u for k, u in usage.items() if not u.feasible}
     if bad:
@@ -977,22 +1032,10 @@ def _least_motion_text(config, platform, histories, bad: Mapping[str, WorkspaceU
             "widen the bounds, use a larger platform or a gentler task")
 
 
-def _check_margin(platform, margin: float) -> None:
-    """The margin must leave room around the neutral pose on every limited axis or jack."""
-    if isinstance(platform, HexapodPlatform):
-        room = room_m(platform)
-        if margin >= room:
-            raise InfeasibleError(f"a margin of {margin:.3f} m leaves no stroke on {platform.name}: its jacks have "
-                                  f"{room:.3f} m from neutral to the nearest limit")
-        return
-    for axis in ("x", "z"):
-        lim = platform.axes.get(axis)
-        if lim is None:
-            continue
-        for bound in (lim.min, lim.max):
-            if bound is not None and margin >= abs(bound):
-                raise InfeasibleError(f"a margin of {margin:.3f} m leaves no stroke on {platform.name}'s {axis} axis "
-                                      f"(limit {bound:g} m from neutral); lower margin_m in the tuning file")
+def _check_margin(platform, margin: float, six_axis: bool = False) -> None:
+    """The margin must leave room around the neutral pose on every limited axis or jack
+    (:meth:`emdopt.platform.HexapodPlatform.check_margin`)."""
+    platform.check_margin(margin, six_axis)
 
 
 def _shortfall(u: WorkspaceUsage) -> float:
@@ -1002,7 +1045,8 @@ def _shortfall(u: WorkspaceUsage) -> float:
 def _explain_failure(config, platform, histories, starts: list[StartRecord], margin: float) -> None:
     infeasible = any(s.status in _INFEASIBLE or (s.status in _CONVERGED and s.max_violation >= 1e-6)
                      or s.max_violation > 1e-3 for s in starts)
-    least = Washout("least-motion", config.structure, least_motion(config), config.tilt_rate_limit)
+    least = Washout("least-motion", config.structure, least_motion(config), config.tilt_rate_limit,
+                    roll_tilt_rate_limit=config.roll_tilt_rate_limit)
     usage, limited = verify(least, platform, histories, margin, config.check_rates)
     bad = {k: u for k, u in usage.items() if not u.feasible}
     if not bad and not any(limited.values()):

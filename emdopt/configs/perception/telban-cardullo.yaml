@@ -36,3 +36,31 @@ channels:
     lag_time_constants_s: [5.0, 0.016]
     threshold_m_s2: 0.28           # heave specific-force threshold [m/s^2] (Reid & Nahon 1985)
     source: Telban & Cardullo (2005), otolith model (parameters of Hosman & van der Vaart 1978); threshold Reid & Nahon (1985)
+  # Lateral-directional channels (used only to judge six-axis cues): the same canal model for roll
+  # and yaw rate, the same otolith model for sway specific force. Thresholds roll rate 3.0 deg/s,
+  # yaw rate 2.6 deg/s, sway specific force 0.17 m/s^2 as quoted from Reid & Nahon (1985) in the
+  # motion-cueing literature; not checked against the original report (unverified).
+  p:
+    organ: semicircular canals (roll rate -> perceived roll rate)
+    gain: 458.4
+    differentiations: 2
+    lead_time_constants_s: [0.06]
+    lag_time_constants_s: [80.0, 5.73, 0.005]
+    threshold_deg_s: 3.0           # roll-rate threshold [deg/s] (Reid & Nahon 1985; unverified)
+    source: Telban & Cardullo (2005), semicircular-canal model (pitch parameters); threshold Reid & Nahon (1985), unverified
+  r:
+    organ: semicircular canals (yaw rate -> perceived yaw rate)
+    gain: 458.4
+    differentiations: 2
+    lead_time_constants_s: [0.06]
+    lag_time_constants_s: [80.0, 5.73, 0.005]
+    threshold_deg_s: 2.6           # yaw-rate threshold [deg/s] (Reid & Nahon 1985; unverified)
+    source: Telban & Cardullo (2005), semicircular-canal model (pitch parameters); threshold Reid & Nahon (1985), unverified
+  fy:
+    organ: otoliths (sway specific force -> perceived sway specific force)
+    gain: 0.4
+    differentiations: 0
+    lead_time_constants_s: [10.0]
+    lag_time_constants_s: [5.0, 0.016]
+    threshold_m_s2: 0.17           # sway specific-force threshold [m/s^2] (Reid & Nahon 1985; unverified)
+    source: Telban & Cardullo (2005), otolith model (surge parameters); threshold Reid & Nahon (1985), unverified

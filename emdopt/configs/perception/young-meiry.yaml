@@ -39,3 +39,30 @@ channels:
     lag_time_constants_s: [5.33, 0.66]
     threshold_m_s2: 0.28                 # [m/s^2] (Reid & Nahon 1985)
     source: Young & Meiry (1968), otolith model; threshold Reid & Nahon (1985)
+  # Lateral-directional channels (used only to judge six-axis cues): the same canal model for roll
+  # and yaw rate, the same otolith model for sway. Thresholds roll rate 3.0 deg/s, yaw rate
+  # 2.6 deg/s, sway specific force 0.17 m/s^2 as quoted from Reid & Nahon (1985); unverified.
+  p:
+    organ: semicircular canals (roll rate -> perceived roll rate)
+    gain: 5.9
+    differentiations: 1
+    lead_time_constants_s: [0.11]
+    lag_time_constants_s: [5.9, 0.005]
+    threshold_deg_s: 3.0                 # [deg/s] (Reid & Nahon 1985; unverified)
+    source: Hosman & van der Vaart (1978), semicircular-canal model; threshold Reid & Nahon (1985), unverified
+  r:
+    organ: semicircular canals (yaw rate -> perceived yaw rate)
+    gain: 5.9
+    differentiations: 1
+    lead_time_constants_s: [0.11]
+    lag_time_constants_s: [5.9, 0.005]
+    threshold_deg_s: 2.6                 # [deg/s] (Reid & Nahon 1985; unverified)
+    source: Hosman & van der Vaart (1978), semicircular-canal model; threshold Reid & Nahon (1985), unverified
+  fy:
+    organ: otoliths (sway specific force -> perceived sway specific force)
+    gain: 0.4
+    differentiations: 0
+    lead_time_constants_s: [13.2]
+    lag_time_constants_s: [5.33, 0.66]
+    threshold_m_s2: 0.17                 # [m/s^2] (Reid & Nahon 1985; unverified)
+    source: Young & Meiry (1968), otolith model; threshold Reid & Nahon (1985), unverified
