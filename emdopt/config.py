@@ -950,8 +950,8 @@ def load_tuning(path: str | os.PathLike):
     """
     import dataclasses
 
-    from .tuning.tune import TuningConfig
-    from .washout import CUES, PARAMETERS
+    from .tuning.tune import LATERAL_DEFAULTS, MODE_NAMES, TuningConfig
+    from .washout import ALL_PARAMETERS, CUES, LATERAL_PARAMETERS, SIX_AXIS_CUES
 
     dflt = {f.name: (f.default_factory() if f.default_factory is not dataclasses.MISSING else f.default)
             for f in dataclasses.fields(TuningConfig)}
@@ -961,32 +961,63 @@ def load_tuning(path: str | os.PathLike):
     ck.keys(doc, "", ["name", "structure", "parameters"],
             ["description", "channels", "weights", "modes", "platform", "tasks", "margin_m", "check_rates",
              "tilt_rate_limit_deg_s", "step_s", "baselines", "starts", "solver", "cost", "objective", "perceived",
-             "fidelity", "in_phase", "sinacori_boundaries", "trims", "schedule", "smoothness"])
+             "fidelity", "in_phase", "sinacori_boundaries", "trims", "schedule", "smoothness",
+             "vehicle", "trim_kt", "axes", "roll_tilt_rate_limit_deg_s"])
     sd = ck.mapping(doc["structure"], "structure", ck.line_of(doc, "structure"))
-    ck.keys(sd, "structure", [], ["surge_order", "heave_order", "tilt", "pitch"])
+    lateral_structure = ["sway_order", "roll_tilt", "roll", "yaw_order"]
+    ck.keys(sd, "structure", [], ["surge_order", "heave_order", "tilt", "pitch"] + lateral_structure)
+    pm = ck.mapping(doc["parameters"], "parameters", ck.line_of(doc, "parameters"))
+    ck.keys(pm, "parameters", [], ALL_PARAMETERS)
+    chd = ck.mapping(doc["channels"], "channels", ck.line_of(doc, "channels")) if doc.get("channels") is not None else {}
+    ck.keys(chd, "channels", [], ["surge", "heave", "pitch", "sway", "roll", "yaw"])
+    # six axes: asked for (axes: all), or implied by a lateral structure key, channel or parameter
+    lateral_keys = ([f"structure.{k}" for k in lateral_structure if k in sd]
+                    + [f"channels.{k}" for k in ("sway", "roll", "yaw") if k in chd]
+                    + [f"parameters.{k}" for k in LATERAL_PARAMETERS if k in pm])
+    if "axes" in doc:
+        axes = ck.text(doc, "axes")
+        if axes not in ("longitudinal", "all"):
+            ck.fail("axes", f"expected 'longitudinal' or 'all', found {axes!r}", ck.line_of(doc, "axes"))
+        if axes == "longitudinal" and lateral_keys:
+            ck.fail("axes", f"is 'longitudinal' but the file sets lateral keys ({', '.join(lateral_keys)}); "
+                    "use axes: all or remove them", ck.line_of(doc, "axes"))
+    else:
+        axes = "all" if lateral_keys else "longitudinal"
+    six = axes == "all"
     surge_order = ck.number(sd, "surge_order", "structure", lo=0, hi=3, integer=True, default=3)
     heave_order = ck.number(sd, "heave_order", "structure", lo=1, hi=3, integer=True, default=3)
     tilt = ck.boolean(sd, "tilt", "structure", True)
     pitch = ck.boolean(sd, "pitch", "structure", True)
-    if doc.get("channels") is not None:
-        ch = ck.mapping(doc["channels"], "channels", ck.line_of(doc, "channels"))
-        ck.keys(ch, "channels", [], ["surge", "heave", "pitch"])
-        if not ck.boolean(ch, "surge", "channels", True):
+    # lateral channels: the shipped sets' structure unless the file says otherwise (off in a longitudinal file)
+    sway_order = ck.number(sd, "sway_order", "structure", lo=0, hi=3, integer=True, default=3 if six else 0)
+    roll_tilt = ck.boolean(sd, "roll_tilt", "structure", six)
+    roll = ck.boolean(sd, "roll", "structure", six)
+    yaw_order = ck.number(sd, "yaw_order", "structure", lo=0, hi=2, integer=True, default=0)
+    if chd:
+        if not ck.boolean(chd, "surge", "channels", True):
             surge_order, tilt = 0, False
-        if not ck.boolean(ch, "heave", "channels", True):
+        if not ck.boolean(chd, "heave", "channels", True):
             heave_order = 0
-        if not ck.boolean(ch, "pitch", "channels", True):
+        if not ck.boolean(chd, "pitch", "channels", True):
             pitch = False
-    if surge_order == 0 and not tilt and heave_order == 0 and not pitch:
+        if not ck.boolean(chd, "sway", "channels", True):
+            sway_order, roll_tilt = 0, False
+        if not ck.boolean(chd, "roll", "channels", True):
+            roll = False
+        if not ck.boolean(chd, "yaw", "channels", True):
+            yaw_order = 0
+    if surge_order == 0 and not tilt and heave_order == 0 and not pitch and not (sway_order or roll_tilt or roll
+                                                                                 or yaw_order):
         ck.fail("channels", "every channel is switched off: nothing to tune", ck.line_of(doc))
-    structure = WashoutStructure(surge_order, heave_order, tilt, pitch)
-    active = structure.active_parameters()
-    pm = ck.mapping(doc["parameters"], "parameters", ck.line_of(doc, "parameters"))
-    ck.keys(pm, "parameters", [], PARAMETERS)
+    structure = WashoutStructure(surge_order, heave_order, tilt, pitch, sway_order, roll_tilt, roll, yaw_order)
+    active = structure.active_parameters(lateral=six)
     bounds, fixed, start = {}, {}, {}
     for p in active:
         pre = f"parameters.{p}"
         if p not in pm:
+            if p in LATERAL_DEFAULTS:
+                fixed[p] = LATERAL_DEFAULTS[p]  # a lateral parameter not named: the shipped default
+                continue
             ck.fail(pre, "missing: the structure uses this parameter; give {min, max} or {fixed: value}", ck.line_of(pm))
         spec = ck.mapping(pm[p], pre, ck.line_of(pm, p))
         kind = "gain" if p.endswith("gain") else ("damping" if p.endswith("damping") else "frequency")
@@ -1006,10 +1037,13 @@ def load_tuning(path: str | os.PathLike):
         bounds[p] = (lo, hi)
         if "start" in spec:
             start[p] = ck.number(spec, "start", pre, lo=lo, hi=hi, unit=unit)
+    cues = SIX_AXIS_CUES if six else CUES
     weights = dict(dflt["weights"])
+    if six:
+        weights.update({c: 1.0 for c in SIX_AXIS_CUES if c not in weights})
     if doc.get("weights") is not None:
         wd = ck.mapping(doc["weights"], "weights", ck.line_of(doc, "weights"))
-        ck.keys(wd, "weights", [], CUES)
+        ck.keys(wd, "weights", [], cues)
         weights.update({c: ck.number(wd, c, "weights", lo=0) for c in wd})
         if sum(weights.values()) <= 0:
             ck.fail("weights", "at least one channel weight must be > 0", ck.line_of(doc, "weights"))
@@ -1024,8 +1058,14 @@ def load_tuning(path: str | os.PathLike):
             m = ck.mapping(m, pre, ck.line_of(ml, i))
             ck.keys(m, pre, ["mode"], ["weight"])
             spec = m["mode"]
-            if not (spec == "fastest" or (isinstance(spec, int) and not isinstance(spec, bool) and spec >= 0)):
-                ck.fail(f"{pre}.mode", f"expected 'fastest' or a mode index, found {spec!r}", ck.line_of(m, "mode"))
+            if isinstance(spec, str) and spec in MODE_NAMES:
+                if not six:
+                    ck.fail(f"{pre}.mode", f"a mode named {spec!r} is chosen in six axes only (axes: all)",
+                            ck.line_of(m, "mode"))
+            elif not (spec == "fastest" or (isinstance(spec, int) and not isinstance(spec, bool) and spec >= 0)):
+                names = ", ".join(repr(n) for n in MODE_NAMES)
+                ck.fail(f"{pre}.mode", f"expected 'fastest', a mode index or (six axes) a mode name ({names}), "
+                        f"found {spec!r}", ck.line_of(m, "mode"))
             out.append((spec, ck.number(m, "weight", pre, lo=0, lo_open=True, default=1.0)))
         return out
 
@@ -1074,9 +1114,20 @@ def load_tuning(path: str | os.PathLike):
             if fm not in ("numeric", "symbolic"):
                 ck.fail("solver.formulation", f"expected 'numeric' or 'symbolic', found {fm!r}", ck.line_of(so, "formulation"))
             solver["formulation"] = fm
-    extra = _perceived_tuning(ck, doc, dflt)
+    extra = _perceived_tuning(ck, doc, dflt, six)
+    lateral = {"axes": axes}
+    if doc.get("vehicle") is not None:
+        lateral["vehicle"] = ck.text(doc, "vehicle")
+    if doc.get("trim_kt") is not None:
+        lateral["trim_kt"] = ck.number(doc, "trim_kt", "", lo=0, hi=MAX_TRIM_SPEED_KT, unit="kt")
+    if doc.get("roll_tilt_rate_limit_deg_s") is not None:
+        if not six:
+            ck.fail("roll_tilt_rate_limit_deg_s", "only meaningful in six axes (axes: all)",
+                    ck.line_of(doc, "roll_tilt_rate_limit_deg_s"))
+        lateral["roll_tilt_rate_limit"] = math.radians(ck.number(doc, "roll_tilt_rate_limit_deg_s", "", lo=0,
+                                                                 lo_open=True, unit="deg/s"))
     cfg = TuningConfig(
-        **extra,
+        **extra, **lateral,
         name=ck.text(doc, "name"), structure=structure, bounds=bounds, fixed=fixed, starts_at=start,
         weights=weights, modes=tuple(modes), platform=ck.text(doc, "platform", default=dflt["platform"]),
         tasks=tuple(tasks),
@@ -1146,12 +1197,15 @@ def _tuning_lines(ck, doc) -> dict:
     return {k: v for k, v in lines.items() if isinstance(v, int)}
 
 
-def _perceived_tuning(ck, doc, dflt) -> dict:
+def _perceived_tuning(ck, doc, dflt, six: bool = False) -> dict:
     """The perceived-fidelity keys of a tuning file: ``cost``, ``objective``, ``perceived``,
-    ``fidelity`` and ``sinacori_boundaries`` (meaning in configs/tuning/default.yaml)."""
+    ``fidelity`` and ``sinacori_boundaries`` (meaning in configs/tuning/default.yaml; in six axes
+    also ``perceived.mode_channel`` and the lateral channel weights, configs/tuning/lateral.yaml)."""
     from .sinacori import CHANNEL_KIND, LEVELS, Region
-    from .tuning.tune import COSTS
-    from .washout import CUES
+    from .tuning.tune import COSTS, MODE_CHANNELS
+    from .washout import CUES, SIX_AXIS_CUES
+
+    cues = SIX_AXIS_CUES if six else CUES
 
     out: dict = {}
     if doc.get("cost") is not None:
@@ -1169,27 +1223,42 @@ def _perceived_tuning(ck, doc, dflt) -> dict:
         out["objective"] = obj
     if doc.get("perceived") is not None:
         pd = ck.mapping(doc["perceived"], "perceived", ck.line_of(doc, "perceived"))
-        ck.keys(pd, "perceived", [], ["perception", "mode_amplitude_deg_s", "weights"])
+        ck.keys(pd, "perceived", [], ["perception", "mode_amplitude_deg_s", "weights", "mode_channel"])
         if "perception" in pd:
             from .perception import get_perception
 
             name = ck.text(pd, "perception", "perceived")
             try:
-                get_perception(name)
+                model = get_perception(name)
             except ConfigError as exc:
                 ck.fail("perceived.perception", str(exc), ck.line_of(pd, "perception"))
+            if six and not model.lateral:
+                ck.fail("perceived.perception", f"{name!r} has no lateral channels (p, r, fy): a six-axis tuning "
+                        "needs them", ck.line_of(pd, "perception"))
             out["perception"] = name
+        if "mode_channel" in pd:
+            mc = ck.text(pd, "mode_channel", "perceived")
+            allowed = MODE_CHANNELS if six else ("q",)
+            if mc not in allowed:
+                ck.fail("perceived.mode_channel", f"expected one of {', '.join(allowed)}"
+                        f"{'' if six else ' (p, r and dominant in six axes only)'}, found {mc!r}",
+                        ck.line_of(pd, "mode_channel"))
+            out["mode_channel"] = mc
         if "mode_amplitude_deg_s" in pd:
             out["mode_amplitude"] = math.radians(ck.number(pd, "mode_amplitude_deg_s", "perceived", lo=0, lo_open=True,
                                                            hi=100, unit="deg/s"))
         if pd.get("weights") is not None:
             wd = ck.mapping(pd["weights"], "perceived.weights", ck.line_of(pd, "weights"))
-            ck.keys(wd, "perceived.weights", [], CUES)
+            ck.keys(wd, "perceived.weights", [], cues)
             w = dict(dflt["perceived_weights"])
+            if six:
+                w.update({c: 1.0 for c in cues if c not in w})
             w.update({c: ck.number(wd, c, "perceived.weights", lo=0) for c in wd})
             if sum(w.values()) <= 0:
                 ck.fail("perceived.weights", "at least one channel weight must be > 0", ck.line_of(pd, "weights"))
             out["perceived_weights"] = w
+    if six and "mode_channel" not in out:
+        out["mode_channel"] = "dominant"
     if "in_phase" in doc:
         out["in_phase"] = ck.boolean(doc, "in_phase", "", True)
     if doc.get("fidelity") is not None:

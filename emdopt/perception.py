@@ -321,18 +321,22 @@ def scale_mode(perceived: Sequence[complex], perception: PerceptionModel,
         Amplitude of ``channel`` [rad/s for q, p, r; m/s^2 for fx, fz, fy], > 0.
     channel : str
         Channel the amplitude refers to (a six-axis mode: also ``p``, ``r`` or ``fy``; a Dutch roll
-        is scaled to a peak roll or yaw rate).
+        is scaled to a peak roll or yaw rate), or ``"dominant"``: the rotational cue (q, p or r)
+        the mode moves most in perception thresholds.
     """
     if not amplitude > 0:
         raise ValueError(f"amplitude must be > 0, found {amplitude!r}")
     cues = _cues_of(perceived)
     y = np.asarray(perceived, dtype=complex).reshape(len(cues))
-    if channel not in cues:
-        raise ValueError(f"channel {channel!r} is not a cue of this mode ({', '.join(cues)})")
-    k = cues.index(channel)
     in_thresholds = np.abs(y) / np.array([perception.threshold(c) for c in cues])
     if not in_thresholds.max() > 0:
         raise ValueError("the mode has no perceived component in any channel")
+    if channel == "dominant":
+        rot = [c for c in ROTATIONAL_CHANNELS if c in cues]
+        channel = max(rot, key=lambda c: (in_thresholds[cues.index(c)], -rot.index(c)))
+    if channel not in cues:
+        raise ValueError(f"channel {channel!r} is not a cue of this mode ({', '.join(cues)})")
+    k = cues.index(channel)
     if in_thresholds[k] >= SMALL_COMPONENT * in_thresholds.max():
         return y * (amplitude / abs(y[k]))
     j = int(np.argmax(in_thresholds))

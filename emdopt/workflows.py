@@ -624,6 +624,12 @@ def tune_model(vehicle, model, config, platform, tasks: Sequence | None = None, 
         if notify is not None:
             notify(kind, text)
 
+    six = getattr(config, "six_axis", False)
+    if six and len(model.C) != 6:
+        from .errors import ConfigError
+
+        raise ConfigError(f"{config.where('axes')}: a six-axis tuning needs the six-axis model of the vehicle "
+                          f"({vehicle.name} as built has {len(model.C)} perceived outputs): build it with axes='all'")
     if not tasks:
         for i, name in enumerate(config.tasks):
             from_file(config, f"tasks[{i + 1}]", get_task, name)
@@ -642,7 +648,7 @@ def tune_model(vehicle, model, config, platform, tasks: Sequence | None = None, 
         say(f"{choices[0][0].rule} along {mpf_task.name} -> mode {choices[0][0].mode.index}")
     else:
         mode_specs = [(mode, 1.0)] if mode is not None else list(config.modes)
-        choices = [(choose_mode(table_modes, spec, band), w) for spec, w in mode_specs]
+        choices = [(_choose_tuning_mode(config, model, table_modes, spec, band), w) for spec, w in mode_specs]
     for choice, _ in choices:
         if choice.warning:
             tell("warning", choice.warning)
@@ -653,9 +659,9 @@ def tune_model(vehicle, model, config, platform, tasks: Sequence | None = None, 
                  for i, name in enumerate(config.baselines)}
     settings = SolverSettings(**dict(config.solver))
     perception = get_perception(config.perception)
-    say(f"tuning {len(config.free)} parameters of the washout for {vehicle.name} at {model.trim_kt:g} kt, mode "
-        f"{mode.index} (lambda = {eigenvalue_text(mode.eigenvalue)} rad/s), on {platform.name} along "
-        f"{', '.join(t.name for t in tasks)}")
+    say(f"tuning {len(config.free)} parameters of the {'six-axis ' if six else ''}washout for {vehicle.name} at "
+        f"{model.trim_kt:g} kt, mode {mode.index} (lambda = {eigenvalue_text(mode.eigenvalue)} rad/s), on "
+        f"{platform.name} along {', '.join(t.name for t in tasks)}")
     result = _solve(config, modes, platform, histories, baselines, settings, progress=say, perception=perception)
     say(f"done: {result.status}, cost {result.cost:.5g}, {result.iterations} iterations of the best start, "
         f"{result.solve_time_s:.2f} s in IPOPT over {len(result.starts)} solves")
@@ -680,8 +686,39 @@ def tune_model(vehicle, model, config, platform, tasks: Sequence | None = None, 
                                 motions[name])
                for name, (w, u, l) in sets.items()}
     doc = tune_document(vehicle, model, platform, tasks, mode, modes, config, result, feasible, label, records)
+    if six:
+        doc.update(_six_axis_document(config, choices, records, perception))
     return TuneResult(doc, result, sets, motions, baselines, vehicle, model, mode, platform, histories, perception,
                       config, probes, warnings, notes)
+
+
+def _choose_tuning_mode(config, model, modes, spec, band):
+    """The :class:`emdopt.emd.ModeChoice` of one mode of a tuning file: ``fastest``, an index, or (six
+    axes) a mode name (:data:`emdopt.tuning.tune.MODE_NAMES`): the fastest stable mode of that name
+    (:func:`emdopt.emd.name_mode`) whose natural frequency lies in ``band`` [rad/s]."""
+    from .emd import ModeChoice, choose_mode, name_mode, rejection
+    from .errors import ConfigError
+    from .tuning.tune import MODE_NAMES
+
+    if not (isinstance(spec, str) and spec in MODE_NAMES):
+        return choose_mode(modes, spec, band)
+    named = [m for m in modes if name_mode(m, model) == spec]
+    ok = [m for m in named if rejection(m, band) is None]
+    if not ok:
+        found = "; ".join(f"mode {m.index} {rejection(m, band)}" for m in named) or "none in the model"
+        raise ConfigError(f"{config.where('modes')}: no stable mode named {spec!r} with a natural frequency in "
+                          f"{band[0]:g}-{band[1]:g} rad/s ({found}); give a mode index")
+    best = max(ok, key=lambda m: (round(m.omega_n, 10), m.eigenvalue.imag))
+    rejected = tuple((m, why) for m in modes if (why := rejection(m, band)) is not None)
+    return ModeChoice(best, f"{spec}: the fastest stable mode named {spec!r} with omega_n in "
+                            f"{band[0]:g}-{band[1]:g} rad/s", band, rejected)
+
+
+def _six_axis_document(config, choices, records, perception) -> dict:
+    """What a six-axis tuning adds to the ``emdopt tune --json`` document: the axes, the roll
+    tilt-rate limit [deg/s], how each mode was chosen and the channel it is scaled on."""
+    return {"axes": "all", "roll_tilt_rate_limit_deg_s": math.degrees(config.roll_tilt_rate_limit),
+            "mode_choice": [c.to_dict() for c, _ in choices], "mode_channel": config.mode_channel}
 
 
 def tune_document(vehicle, model, platform, tasks, mode, modes, config, result, feasible, label, records) -> dict:
@@ -732,16 +769,41 @@ def set_record(vehicle, model, mode, washout, modes, weights, usage, limited, pr
     if config is not None:
         from .tuning.tune import perceived_modal_cost
 
-        pm = perceived_modal_cost(washout, modes, perception, config.mode_amplitude, config.perceived_weights)
+        pm = perceived_modal_cost(washout, modes, perception, config.mode_amplitude, config.perceived_weights,
+                                  config.mode_channel)
         rec["perceived"]["modal_cost_all_modes"] = pm
         rec["perceived"]["task_rms_sum"] = sum(v["rms"] for t in ev["perceived"].get("tasks", {}).values()
                                                for v in t.values())
+        if getattr(config, "six_axis", False):
+            rec.update(_six_axis_record(washout, mode, modes, config, perception, motions))
     if probes is not None:
         from .omct import omct_response
 
         r = omct_response(washout, probes)
         rec["omct"] = {"frequencies_rad_s": list(probes), "gain": {t: r.gain[t].tolist() for t in r.gain}}
     return rec
+
+
+def _six_axis_record(washout, mode, modes, config, perception, motions) -> dict:
+    """A set's six-axis part of its tuning record: its lateral parameters, its perceived modal
+    distortion in all six cues and the perceived task errors in all six [threshold units]; the
+    record's ``perceived.task_rms_sum`` then sums all six channels."""
+    from .perception import perceived_distortion, task_perceived_error
+
+    pd = perceived_distortion(washout, mode, perception, config.mode_amplitude, config.mode_channel,
+                              weights=config.perceived_weights)
+    tasks = {t: task_perceived_error(m, perception) for t, m in (motions or {}).items()}
+    from .tuning.tune import tuning_cost
+
+    return {"lateral_params": dict(washout.lateral_params),
+            "tuning_cost": tuning_cost(washout, config, modes, motions or {}, perception),
+            "lateral_structure": {k: v for k, v in vars(washout.structure).items()
+                                  if k in ("sway_order", "roll_tilt", "roll", "yaw_order")},
+            "perceived_six_axis": {"modal": dict(pd.distortion, cost=pd.cost), "tasks": tasks,
+                                   "task_rms_sum": sum(v["rms"] for t in tasks.values() for v in t.values()),
+                                   "mode_channel": config.mode_channel,
+                                   "amplitude_deg_s": math.degrees(config.mode_amplitude),
+                                   "units": "threshold units [-]"}}
 
 
 def sensitivity_record(result) -> dict:
@@ -760,7 +822,25 @@ def sensitivity_record(result) -> dict:
             "limits": limits}
 
 
-def tune(vehicle=DEFAULT_VEHICLE, tuning="default", *, trim_kt: float | None = None, scas: bool | None = None,
+def tuning_vehicle(config, vehicle=None, trim_kt: float | None = None, scas: bool | None = None):
+    """``(vehicle, model)`` of a tuning problem: ``vehicle`` and ``trim_kt`` [kt] when given (the command
+    line's --vehicle and --trim), else the tuning file's ``vehicle`` and ``trim_kt``, else
+    :data:`DEFAULT_VEHICLE` at its default trim; the six-axis model when the problem is six-axis
+    (``axes: all``). A bad name or trim from the file is an error naming the file's key."""
+    axes = "all" if getattr(config, "six_axis", False) else "longitudinal"
+    if vehicle is None:
+        vehicle = from_file(config, "vehicle", load_vehicle, config.vehicle) if config.vehicle else DEFAULT_VEHICLE
+    if trim_kt is None and config.trim_kt is not None:
+        from .errors import ConfigError
+
+        try:
+            return build_vehicle_model(vehicle, config.trim_kt, scas, axes)
+        except ConfigError as exc:
+            raise ConfigError(f"{config.where('trim_kt')}: {exc}") from None
+    return build_vehicle_model(vehicle, trim_kt, scas, axes)
+
+
+def tune(vehicle=None, tuning="default", *, trim_kt: float | None = None, scas: bool | None = None,
          platform=None, tasks: Sequence | None = None, margin_m: float | None = None, mode=None,
          band: Sequence[float] | None = None, progress: Callable[[str], None] | None = None,
          **overrides) -> TuneResult:
@@ -769,12 +849,13 @@ def tune(vehicle=DEFAULT_VEHICLE, tuning="default", *, trim_kt: float | None = N
 
     Parameters
     ----------
-    vehicle : Vehicle, str or path
-        The vehicle (default ``ch47``).
+    vehicle : Vehicle, str or path, optional
+        The vehicle (default the tuning file's ``vehicle``, else ``ch47``).
     tuning : TuningConfig, str or path
-        The tuning problem (default the shipped ``default``; docs/tuning.md).
+        The tuning problem (default the shipped ``default``; docs/tuning.md; ``lateral`` tunes the
+        lateral-directional channels in six axes).
     trim_kt : float, optional
-        Trim airspeed [kt] (default the vehicle file's).
+        Trim airspeed [kt] (default the tuning file's ``trim_kt``, else the vehicle file's).
     scas : bool, optional
         False for the bare airframe.
     platform : platform, str or path, optional
@@ -819,7 +900,7 @@ def tune(vehicle=DEFAULT_VEHICLE, tuning="default", *, trim_kt: float | None = N
         config = dataclasses.replace(config, **overrides)
     if getattr(config, "trims", ()):
         raise ConfigError(f"{config.name}: a tuning problem over several trims is solved by emdopt.tune_envelope")
-    vehicle, model = build_vehicle_model(vehicle, trim_kt, scas)
+    vehicle, model = tuning_vehicle(config, vehicle, trim_kt, scas)
     if platform is None:
         platform = from_file(config, "platform", load_platform, config.platform)
     elif type(platform).__name__ not in ("HexapodPlatform", "BoxPlatform"):

@@ -32,7 +32,8 @@ def register(sub) -> None:
                    help="write the optimised set (YAML), a JSON record, figures and the time histories (CSV) here")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.add_argument("--json", action="store_true", help="machine-readable output")
-    p.set_defaults(func=run, mode=None)
+    # --vehicle and --trim override the tuning file's vehicle and trim_kt (default: the file's, else ch47)
+    p.set_defaults(func=run, mode=None, vehicle=None)
 
 
 SENSITIVITY_STEPS = {"margin_m": 0.01, "tilt_rate_limit": 0.1}
@@ -50,19 +51,33 @@ def run(args) -> int:
     import time
 
     wall0 = time.perf_counter()
-    from ..config import get_platform, get_tuning
+    from ..config import get_platform, get_tuning, get_vehicle
+    from ..errors import ConfigError
     from ..outdir import check_output_folder
-    from ..workflows import check_margin, from_file, tune_model
+    from ..workflows import DEFAULT_VEHICLE, check_margin, from_file, tune_model
 
     if args.out:
         check_output_folder(args.out, "--out")
     say = (lambda msg: None) if args.quiet else (lambda msg: print(f"emdopt tune: {msg}", file=sys.stderr, flush=True))
     config = get_tuning(args.tuning)
+    if args.vehicle is None:
+        if config.vehicle:
+            from_file(config, "vehicle", get_vehicle, config.vehicle)  # an unknown name: an error about the file
+        args.vehicle = config.vehicle or DEFAULT_VEHICLE
     if getattr(config, "trims", ()):  # several trims: robust tuning over the envelope
         from ._envelope import run_command
 
         return run_command(args, config, say)
-    vehicle, model = load_model(args)
+    if getattr(config, "six_axis", False):
+        args.axes = "all"
+    if args.trim is None and config.trim_kt is not None:
+        args.trim = config.trim_kt
+        try:
+            vehicle, model = load_model(args)
+        except ConfigError as exc:
+            raise ConfigError(f"{config.where('trim_kt')}: {exc}") from None
+    else:
+        vehicle, model = load_model(args)
     platform = get_platform(args.platform) if args.platform else from_file(config, "platform", get_platform,
                                                                             config.platform)
     if args.margin is not None:
@@ -146,12 +161,47 @@ def _write_outputs(out, doc, result, sets, motions, mode, platform, histories, c
     return files
 
 
+def _six_axis_rows(doc, recs, on_bound) -> list[list[str]]:
+    """Rows of a six-axis tuning's table: the lateral parameters, the distortion of all six cues,
+    the perceived distortion in all six cues and each set's tuning cost."""
+    from ..washout import LATERAL_PARAMETERS, SIX_AXIS_CUES, SYMBOLS, unit_of
+
+    rows = []
+    for p in LATERAL_PARAMETERS:
+        vals = [r["lateral_params"].get(p) for r in recs]
+        if all(v is None for v in vals):
+            continue
+        cells = [fmt(v, ".3f") for v in vals]
+        if p in on_bound:
+            cells[0] += f" ({on_bound[p]})"
+        rows.append([f"{SYMBOLS[p]} [{unit_of(p)}]"] + cells)
+    for c in SIX_AXIS_CUES:
+        rows.append([f"{c} gain [-]"] + [fmt(r["distortion"][c]["gain"], ".3f") for r in recs])
+        rows.append([f"{c} phase [deg]"] + [fmt(r["distortion"][c]["phase_deg"], ".1f") for r in recs])
+    rows.append(["ratio EMD cost [-]"] + [fmt(r["cost"], ".4g") for r in recs])
+    p0 = recs[0]["perceived_six_axis"]
+    for c in SIX_AXIS_CUES:
+        rows.append([f"perceived {c} [thr] ({p0['amplitude_deg_s']:g} deg/s on {p0['mode_channel']})"]
+                    + [fmt(r["perceived_six_axis"]["modal"][c], ".3f") for r in recs])
+    rows.append(["perceived modal cost [thr^2]"] + [fmt(r["perceived_six_axis"]["modal"]["cost"], ".4f") for r in recs])
+    for task in p0["tasks"]:
+        for c in SIX_AXIS_CUES:
+            rows.append([f"{task} {c} RMS / peak [thr], above [%]"] + [
+                f"{r['perceived_six_axis']['tasks'][task][c]['rms']:.3f} / "
+                f"{r['perceived_six_axis']['tasks'][task][c]['peak']:.2f}, "
+                f"{100 * r['perceived_six_axis']['tasks'][task][c]['above_threshold']:.0f}" for r in recs])
+    rows.append(["task RMS sum, six cues [thr]"] + [fmt(r["perceived_six_axis"]["task_rms_sum"], ".3f") for r in recs])
+    rows.append([f"tuning cost ({doc['cost']['kind']}) [thr^2]"] + [fmt(r["tuning_cost"], ".4g") for r in recs])
+    return rows
+
+
 def _print_table(doc, sets, probes) -> None:
     from ..platform import margin_text
     from ..washout import PARAMETERS, SYMBOLS, unit_of
 
     names = list(sets)
     recs = [doc[doc["set"]]] + [doc["baselines"][n] for n in names[1:]]
+    six = doc.get("axes") == "all"
     m = doc["mode"]
     print(f"{doc['vehicle']} at {doc['trim_kt']:g} kt, mode {m['index']}: omega_n = {m['omega_n']:.3f} rad/s, "
           f"zeta = {m['zeta']:.3f}; platform {doc['platform']}, tasks {', '.join(doc['tasks'])}, "
@@ -166,19 +216,23 @@ def _print_table(doc, sets, probes) -> None:
         if p in on_bound:
             cells[0] += f" ({on_bound[p]})"
         rows.append([f"{SYMBOLS[p]} [{unit_of(p)}]"] + cells)
-    for c in ("q", "fx", "fz"):
-        rows.append([f"{c} gain [-]"] + [fmt(r["distortion"][c]["gain"], ".3f") for r in recs])
-        rows.append([f"{c} phase [deg]"] + [fmt(r["distortion"][c]["phase_deg"], ".1f") for r in recs])
-    rows.append(["ratio EMD cost [-]"] + [fmt(r["cost"], ".4g") for r in recs])
-    from .evaluate import perceived_rows
+    if six:
+        rows += _six_axis_rows(doc, recs, on_bound)
+    else:
+        for c in ("q", "fx", "fz"):
+            rows.append([f"{c} gain [-]"] + [fmt(r["distortion"][c]["gain"], ".3f") for r in recs])
+            rows.append([f"{c} phase [deg]"] + [fmt(r["distortion"][c]["phase_deg"], ".1f") for r in recs])
+        rows.append(["ratio EMD cost [-]"] + [fmt(r["cost"], ".4g") for r in recs])
+        from .evaluate import perceived_rows
 
-    rows += perceived_rows(recs)
-    rows.append(["task RMS sum [thr]"] + [fmt(r["perceived"].get("task_rms_sum"), ".3f") for r in recs])
+        rows += perceived_rows(recs)
+        rows.append(["task RMS sum [thr]"] + [fmt(r["perceived"].get("task_rms_sum"), ".3f") for r in recs])
     for task in doc["tasks"]:
         rows.append([f"stroke used, {task} [%]"] + [_stroke(sets[n][1][task]) for n in names])
     rows.append(["spare beyond margin [mm]"] + [fmt(None if r["workspace"]["min_margin_m"] is None else
                                                     1000 * r["workspace"]["min_margin_m"], ".1f") for r in recs])
     rows.append(["feasible"] + ["yes" if r["workspace"]["feasible"] else "NO" for r in recs])
+
     if probes is not None:
         labels = {"pitch": "OMCT pitch", "surge": "OMCT surge", "heave": "OMCT heave"}
         for test, lab in labels.items():
@@ -229,9 +283,9 @@ def sensitivity_lines(sens: dict, cost: float) -> list[str]:
             what = f"stroke margin {1000 * s['value']:.4g} mm"
             move = f"{1000 * step:g} mm less margin (more usable stroke on every jack or axis)"
             change = -step * d
-        elif s["limit"] == "tilt_rate_limit":
+        elif s["limit"] in ("tilt_rate_limit", "roll_tilt_rate_limit"):
             step = SENSITIVITY_STEPS["tilt_rate_limit"]
-            what = f"tilt-rate limit {s['value']:.4g} deg/s"
+            what = f"{'roll ' if s['limit'].startswith('roll') else ''}tilt-rate limit {s['value']:.4g} deg/s"
             move = f"a limit {step:g} deg/s higher"
             change = step * d
         else:

@@ -79,6 +79,29 @@ task on the same footing; on the default problem the two terms then come out of 
 the optimum (0.069 and 0.076), so neither decides alone (docs/tuning.md, "Perceived cost")."""
 
 
+LATERAL_DEFAULTS = {
+    "roll.gain": 0.7, "roll.natural_frequency": 2.0, "roll.damping": 1.0,
+    "sway.gain": 0.4, "sway.natural_frequency": 1.2, "sway.damping": 1.0, "sway.break_frequency": 0.6,
+    "roll_tilt.natural_frequency": 0.5, "roll_tilt.damping": 1.0,
+    "yaw.gain": 0.7, "yaw.natural_frequency": 2.0, "yaw.damping": 1.0, "yaw.break_frequency": 2.0,
+}
+"""Values of the lateral and directional parameters a six-axis tuning file does not name (fixed):
+the lateral channels of the shipped set emd-ch47 (roll K_p 0.7, w_n,p 2.0 rad/s from van Donge
+(2020); sway and roll tilt mirror the set's surge and tilt coordination; dampings 1.0, the SRS
+default). No shipped set has a yaw channel: yaw takes the roll channel's gain and frequency
+(first order: break 2.0 rad/s), an assumption (docs/tuning.md, "Six axes")."""
+
+MODE_NAMES = ("Dutch roll", "roll subsidence", "spiral", "phugoid", "short period", "heave", "pitch", "surge",
+              "coupled")
+"""Names a six-axis tuning file may choose its modes by (:func:`emdopt.emd.name_mode`): the fastest
+stable mode of that name in the perception and control band."""
+
+MODE_CHANNELS = ("q", "p", "r", "dominant")
+"""Channels a mode can be scaled on for the perceived distortion: pitch, roll or yaw rate, or
+``dominant``, the rotational cue (q, p or r) the mode moves most in perception thresholds (the
+six-axis default)."""
+
+
 @dataclass(frozen=True)
 class TuningConfig:
     """A tuning problem (see configs/tuning/default.yaml for the meaning of each field).
