@@ -1064,7 +1064,7 @@ def load_tuning(path: str | os.PathLike):
                             ck.line_of(m, "mode"))
             elif not (spec == "fastest" or (isinstance(spec, int) and not isinstance(spec, bool) and spec >= 0)):
                 names = ", ".join(repr(n) for n in MODE_NAMES)
-                ck.fail(f"{pre}.mode", f"expected 'fastest', a mode index or (six axes) a mode name ({names}), "
+                ck.fail(f"{pre}.mode", f"expected 'fastest' or a mode index (in six axes also a mode name: {names}), "
                         f"found {spec!r}", ck.line_of(m, "mode"))
             out.append((spec, ck.number(m, "weight", pre, lo=0, lo_open=True, default=1.0)))
         return out

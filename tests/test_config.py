@@ -157,7 +157,8 @@ TUNING_CASES = [
     ("bounds-reversed", ("surge.gain: {min: 0.1, max: 1.0}", "surge.gain: {min: 1.0, max: 0.1}"), "parameters.surge.gain.max: must exceed min"),
     ("gain-bound-range", ("heave.gain: {min: 0.1, max: 1.0}", "heave.gain: {min: 0.1, max: 3.0}"), "parameters.heave.gain.max: must be in (0, 2]"),
     ("missing-parameter", ("  pitch.gain: {min: 0.1, max: 1.0}\n", ""), "parameters.pitch.gain: missing"),
-    ("unknown-parameter", ("  pitch.damping: {fixed: 1.0}", "  pitch.damping: {fixed: 1.0}\n  roll.gain: {fixed: 1.0}"), "parameters.roll.gain: unknown key"),
+    # (roll.gain is a lateral parameter: it makes the problem six-axis; a name no channel has is unknown)
+    ("unknown-parameter", ("  pitch.damping: {fixed: 1.0}", "  pitch.damping: {fixed: 1.0}\n  roll.gainz: {fixed: 1.0}"), "parameters.roll.gainz: unknown key"),
     ("bad-weight", ("weights: {q: 1.0, fx: 0.1, fz: 1.0}", "weights: {q: -1.0, fx: 0.1, fz: 1.0}"), "weights.q: must be >= 0"),
     ("bad-mode", ("  - {mode: fastest, weight: 1.0}", "  - {mode: slowest, weight: 1.0}"), "modes[1].mode: expected 'fastest' or a mode index"),
     ("bad-hessian", ("hessian: exact", "hessian: newton"), "solver.hessian: expected 'exact' or 'limited-memory'"),

@@ -130,7 +130,7 @@ def test_user_file_loads(tmp_path):
     ("threshold_m_s2: 0.28", "threshold_m_s2: 0", ":5: channels.fz.threshold_m_s2: must be > 0 m/s^2"),
     ("differentiations: 1, lag_time_constants_s: [5.0]", "differentiations: 2, lag_time_constants_s: [5.0]",
      ":3: channels.q: transfer function is improper"),
-    ("  fz:", "  fy:", ":5: channels.fy: unknown key"),
+    ("  fz:", "  fw:", ":5: channels.fw: unknown key"),  # fy is a (lateral) channel now
     ("threshold_deg_s", "threshold_m_s2", ":3: channels.q.threshold_m_s2: unknown key"),
 ], ids=["negative-tau", "infinite-gain", "zero-threshold", "improper", "unknown-channel", "wrong-unit"])
 def test_config_errors_name_file_line_key(tmp_path, old, new, where):
