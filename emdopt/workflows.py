@@ -829,7 +829,9 @@ def tuning_vehicle(config, vehicle=None, trim_kt: float | None = None, scas: boo
     (``axes: all``). A bad name or trim from the file is an error naming the file's key."""
     axes = "all" if getattr(config, "six_axis", False) else "longitudinal"
     if vehicle is None:
-        vehicle = from_file(config, "vehicle", load_vehicle, config.vehicle) if config.vehicle else DEFAULT_VEHICLE
+        if config.vehicle:
+            from_file(config, "vehicle", load_vehicle, config.vehicle)  # an unknown name: an error about the file
+        vehicle = config.vehicle or DEFAULT_VEHICLE
     if trim_kt is None and config.trim_kt is not None:
         from .errors import ConfigError
 
