@@ -89,7 +89,7 @@ LATERAL_DEFAULTS = {
 the lateral channels of the shipped set emd-ch47 (roll K_p 0.7, w_n,p 2.0 rad/s from van Donge
 (2020); sway and roll tilt mirror the set's surge and tilt coordination; dampings 1.0, the SRS
 default). No shipped set has a yaw channel: yaw takes the roll channel's gain and frequency
-(first order: break 2.0 rad/s), an assumption (docs/tuning.md, "Six axes")."""
+(first order: break 2.0 rad/s), an assumption (docs/tuning.md#six-axes)."""
 
 MODE_NAMES = ("Dutch roll", "roll subsidence", "spiral", "phugoid", "short period", "heave", "pitch", "surge",
               "coupled")
@@ -151,7 +151,7 @@ class TuningConfig:
     """Trim airspeed [kt] (None: the vehicle file's default trim)."""
     axes: str = "longitudinal"
     """``longitudinal`` (q, fx, fz) or ``all``: the coupled six-axis vehicle, the six-axis washout and
-    the six cues q, fx, fz, p, r, fy (docs/tuning.md, "Six axes")."""
+    the six cues q, fx, fz, p, r, fy (docs/tuning.md#six-axes)."""
     roll_tilt_rate_limit: float = DEFAULT_TILT_RATE_LIMIT
     """Limit on the roll tilt-coordination rate ``p_tc`` [rad/s] (six axes)."""
     mode_channel: str = "q"

@@ -1,4 +1,4 @@
-# Lateral-directional tuning problem for `emdopt tune --tuning lateral` (docs/tuning.md, "Six axes"):
+# Lateral-directional tuning problem for `emdopt tune --tuning lateral` (docs/tuning.md#six-axes):
 # the Dutch roll of the six-axis Cessna 172 (JSBSim c172x, 100 kt, 4000 ft) on the SRS hexapod along
 # an aileron doublet. The longitudinal channels are fixed at set C (emd-ch47); the roll, sway,
 # roll-tilt and yaw gains and frequencies are free, their dampings fixed at the SRS default 1.0.
