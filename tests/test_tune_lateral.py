@@ -318,3 +318,41 @@ def test_longitudinal_default_problem_keeps_its_rows():
     assert not config.six_axis and config.mode_channel == "q"
     rows = describe(config.structure, get_platform("srs"), [10, 20], False, config.tilt_rate_limit, 0.004, 0.55)
     assert len(rows) == 2 * 13 and sum(r.tilt for r in rows) == 2 and not any(r.roll_tilt for r in rows)
+
+
+def test_numeric_six_axis_constraints_equal_the_symbolic_ones(lateral, monkeypatch):
+    """The numeric formulation's six-axis path (:class:`emdopt.tuning.peaks.NumericPeaks` on the six-axis
+    pose: leg lengths, their exact gradients and curvature through the chain rule, the six-cue task
+    cost) against CasADi's derivatives of the symbolic formulation: values, Jacobian and the
+    Lagrangian Hessian. The sensitivity recursions take the longitudinal washout realisation; here
+    they are handed the six-axis one (what ``WashoutSensitivity(..., inputs=SIX_AXIS_INPUTS)`` is to do)."""
+    from emdopt.tuning import sensitivity
+    from emdopt.tuning.peaks import NumericPeaks
+    from emdopt.washout import SIX_AXIS_INPUTS, SIX_AXIS_OUTPUTS, state_space
+
+    problem = _problem(lateral)
+    x = _x(lateral, problem)
+    monkeypatch.setattr(sensitivity, "state_space",
+                        lambda st, p: state_space(st, p, outputs=SIX_AXIS_OUTPUTS, inputs=SIX_AXIS_INPUTS))
+    monkeypatch.setattr(sensitivity, "OUTPUTS", SIX_AXIS_OUTPUTS)
+    P = ca.SX.sym("p", len(problem.free))
+    params = dict(problem.config.fixed)
+    params.update({p: P[i] for i, p in enumerate(problem.free)})
+    sens = sensitivity.WashoutSensitivity(problem.config.structure, params, P, problem.config.step_s,
+                                          signals_of(True), (problem.lbx, problem.ubx))
+    inputs = [problem._task_inputs(h) for h in problem.histories]
+    num = NumericPeaks(sens, inputs, problem.peaks, lateral.platform, problem.config.step_s, problem.task_term,
+                       six_axis=True)
+    Ps, g = problem.symbolic
+    gs = np.asarray(problem.g_function(x)).ravel()[:problem.n_peaks]
+    np.testing.assert_allclose(num.values(x), gs, rtol=1e-10, atol=1e-12)
+    _, J = num.jacobian(x)
+    Js = np.asarray(ca.Function("J", [Ps], [ca.jacobian(g, Ps)])(x))
+    np.testing.assert_allclose(J, Js, rtol=1e-8, atol=1e-10)
+    mu = np.linspace(0.5, 1.5, problem.n_peaks)
+    sigma = 0.7
+    task = problem.symbolic_task[1]
+    Hs = np.asarray(ca.Function("H", [Ps], [ca.hessian(ca.dot(ca.DM(mu), g) + sigma * task, Ps)[0]])(x))
+    H = num.hessian(x, mu, sigma)
+    np.testing.assert_allclose(H, Hs, rtol=1e-7, atol=1e-9 * np.abs(Hs).max())
+    assert num.cost(x) == pytest.approx(float(problem.task_function(x)), rel=1e-10)

@@ -284,6 +284,14 @@ def tuning_cost(washout: Washout, config: TuningConfig, modes: Sequence[tuple[Ei
     return wm * modal + wt * task
 
 
+def _six_axis_sensitivity() -> bool:
+    """:class:`emdopt.tuning.sensitivity.WashoutSensitivity` takes the six washout inputs (an
+    ``inputs`` argument): the numeric formulation can then run six-axis problems."""
+    import inspect
+
+    return "inputs" in inspect.signature(WashoutSensitivity).parameters
+
+
 class _Callback(ca.Callback):
     """A CasADi function evaluated in Python (dense inputs and outputs)."""
 
@@ -405,9 +413,9 @@ class TuningProblem:
         if formulation not in ("numeric", "symbolic"):
             raise ValueError(f"formulation must be 'numeric' or 'symbolic', not {formulation!r}")
         six = self.six_axis = config.six_axis
-        if six and formulation == "numeric":
-            # the sensitivity recursions (emdopt.tuning.sensitivity) are written for the three
-            # longitudinal washout inputs: a six-axis problem is differentiated by CasADi
+        if six and formulation == "numeric" and not _six_axis_sensitivity():
+            # the sensitivity recursions (emdopt.tuning.sensitivity) take the three longitudinal
+            # washout inputs only: a six-axis problem is differentiated by CasADi meanwhile
             formulation = "symbolic"
         if config.cost not in COSTS:
             raise ValueError(f"cost must be one of {', '.join(COSTS)}, not {config.cost!r}")
@@ -520,9 +528,11 @@ class TuningProblem:
                 nlp = {"x": P, "f": f, "g": ca.vertcat(g, gfid)}
                 self.solver = ca.nlpsol("tune", "ipopt", nlp, self.settings.ipopt_options())
         else:
-            sens = WashoutSensitivity(config.structure, params, P, config.step_s, signals_of(), (self.lbx, self.ubx))
+            six_inputs = {"inputs": SIX_AXIS_INPUTS} if six else {}
+            sens = WashoutSensitivity(config.structure, params, P, config.step_s, signals_of(six), (self.lbx, self.ubx),
+                                      **six_inputs)
             self.numeric = NumericPeaks(sens, inputs[:max(n_con, n_cost)], self.peaks, platform, config.step_s,
-                                        self.task_term)
+                                        self.task_term, six_axis=six)
             num = self.numeric
             vec = lambda a: np.asarray(a, dtype=float).ravel()
             self.task_function = lambda x: num.cost(vec(x))
