@@ -825,13 +825,16 @@ def sensitivity_record(result) -> dict:
 def tuning_vehicle(config, vehicle=None, trim_kt: float | None = None, scas: bool | None = None):
     """``(vehicle, model)`` of a tuning problem: ``vehicle`` and ``trim_kt`` [kt] when given (the command
     line's --vehicle and --trim), else the tuning file's ``vehicle`` and ``trim_kt``, else
-    :data:`DEFAULT_VEHICLE` at its default trim; the six-axis model when the problem is six-axis
-    (``axes: all``). A bad name or trim from the file is an error naming the file's key."""
+    :data:`DEFAULT_VEHICLE` at its default trim; the file's ``trim_kt`` goes with the file's vehicle
+    (another vehicle takes its own default trim unless ``trim_kt`` is given). The six-axis model when
+    the problem is six-axis (``axes: all``). A bad name or trim from the file is an error naming the
+    file's key."""
     axes = "all" if getattr(config, "six_axis", False) else "longitudinal"
-    if vehicle is None:
-        if config.vehicle:
-            from_file(config, "vehicle", load_vehicle, config.vehicle)  # an unknown name: an error about the file
-        vehicle = config.vehicle or DEFAULT_VEHICLE
+    if vehicle is not None:
+        return build_vehicle_model(vehicle, trim_kt, scas, axes)
+    if config.vehicle:
+        from_file(config, "vehicle", load_vehicle, config.vehicle)  # an unknown name: an error about the file
+    vehicle = config.vehicle or DEFAULT_VEHICLE
     if trim_kt is None and config.trim_kt is not None:
         from .errors import ConfigError
 

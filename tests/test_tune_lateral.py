@@ -274,6 +274,12 @@ def test_cli_lateral_end_to_end_and_trim_override(capsys):
 
     doc = json.loads(capsys.readouterr().out)
     assert doc["trim_kt"] == 80 and doc["vehicle"] == "c172x" and doc["axes"] == "all"
+    # --vehicle overrides the file's vehicle, which then flies at its own default trim
+    from emdopt.workflows import build_vehicle_model
+
+    assert main(["tune", "--tuning", "lateral", "--quiet", "--vehicle", "737-6dof", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["vehicle"] == "737" and doc["trim_kt"] == build_vehicle_model("737-6dof", axes="all")[1].trim_kt != 100
 
 
 def test_lateral_perception_channels_and_thresholds():

@@ -60,6 +60,7 @@ def run(args) -> int:
         check_output_folder(args.out, "--out")
     say = (lambda msg: None) if args.quiet else (lambda msg: print(f"emdopt tune: {msg}", file=sys.stderr, flush=True))
     config = get_tuning(args.tuning)
+    file_vehicle = args.vehicle is None  # the file's trim_kt goes with the file's vehicle only
     if args.vehicle is None:
         if config.vehicle:
             from_file(config, "vehicle", get_vehicle, config.vehicle)  # an unknown name: an error about the file
@@ -70,7 +71,7 @@ def run(args) -> int:
         return run_command(args, config, say)
     if getattr(config, "six_axis", False):
         args.axes = "all"
-    if args.trim is None and config.trim_kt is not None:
+    if args.trim is None and config.trim_kt is not None and file_vehicle:
         args.trim = config.trim_kt
         try:
             vehicle, model = load_model(args)
