@@ -1140,6 +1140,9 @@ def load_tuning(path: str | os.PathLike):
         published_starts=starts["published"], spread_starts=starts["spread"], seed=starts["seed"],
         description=ck.text(doc, "description", default=""), solver=solver, path=str(path),
         lines=_tuning_lines(ck, doc))
+    if "trims" in doc and six:
+        ck.fail("trims", "tuning over several trims is longitudinal only: remove trims or the lateral keys "
+                "(axes: all)", ck.line_of(doc, "trims"))
     if "trims" not in doc:
         for k in ("schedule", "smoothness"):
             if k in doc:

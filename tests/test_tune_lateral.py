@@ -90,7 +90,7 @@ def test_nlp_modal_cost_equals_evaluate_path(lateral):
 def _problem(lateral, platform=None, check_rates=False):
     config = replace(lateral.config, check_rates=check_rates)
     return TuningProblem(config, [(lateral.mode, 1.0)], platform or lateral.platform, lateral.histories,
-                         SolverSettings(**dict(config.solver)), perception=lateral.perception)
+                         SolverSettings(**dict(config.solver)), perception=lateral.perception, formulation="symbolic")
 
 
 def _x(lateral, problem):

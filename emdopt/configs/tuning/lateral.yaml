@@ -66,5 +66,6 @@ roll_tilt_rate_limit_deg_s: 3.0       # limit on the roll tilt-coordination rate
 step_s: 0.2
 baselines: [emd-ch47, emd-ah64, desdemona]   # their lateral channels: docs/washout.md, shipped lateral settings
 starts: {published: true, spread: 1, seed: 1}
-# six-axis problems are differentiated by CasADi (the numeric sensitivities are longitudinal)
-solver: {max_iter: 300, tol: 1.0e-6, hessian: exact, mu_strategy: monotone, mu_decrease: 0.05, formulation: symbolic}
+# formulation numeric: the exact sensitivity recursions where they take the six washout inputs; until
+# then a six-axis problem is built symbolic (one CasADi expression, differentiated by CasADi)
+solver: {max_iter: 300, tol: 1.0e-6, hessian: exact, mu_strategy: monotone, mu_decrease: 0.05, formulation: numeric}
