@@ -18,8 +18,9 @@ controls at each step. Every task is flown about the trim of the model it runs o
 ``mode-excitation``
     The chosen eigenmode alone, from trim: a short smooth pulse forces the state equation along a
     real vector of the mode's own real invariant subspace (``Re v``, ``Im v``), so the response
-    starts at zero, stays in that subspace and decays with the mode; scaled so that the peak pitch
-    rate is ``peak_pitch_rate_deg_s``.
+    starts at zero, stays in that subspace and decays with the mode; scaled so that the peak of
+    its rate channel ``rate`` (``q``, ``p``, ``r``, or ``dominant``: of these the largest in the mode,
+    pitch rate on a longitudinal model) is ``peak_rate_deg_s``.
 ``cyclic-doublet``, ``collective-step``
     Standard inputs of stated amplitude on a helicopter's controls (longitudinal cyclic, the second
     input; collective, the first), from trim, no pilot feedback.
@@ -62,7 +63,7 @@ from .vehicle import LinearModel
 KINDS = {
     "accel-decel": {"speed_below_trim_kt": 20.0, "speed_above_trim_kt": 10.0, "distance_m": 400.0,
                     "accel_time_s": 20.0, "hover_before_s": 5.0},
-    "mode-excitation": {"mode": "fastest", "peak_pitch_rate_deg_s": 3.0, "pulse_s": 0.5},
+    "mode-excitation": {"mode": "fastest", "peak_rate_deg_s": 3.0, "rate": "dominant", "pulse_s": 0.5},
     "cyclic-doublet": {"amplitude": 5.0, "period_s": 2.0, "start_s": 1.0},
     "collective-step": {"amplitude": 1.0, "start_s": 1.0},
     "elevator-doublet": {"amplitude": 0.01, "period_s": 2.0, "start_s": 1.0},
@@ -637,16 +638,34 @@ def _mode_pulse(n_steps: int, dt: float, pulse_s: float) -> np.ndarray:
     return p
 
 
-def mode_direction(model: LinearModel, mode) -> np.ndarray:
-    """The real vector along which ``mode-excitation`` forces the state equation:
-    ``Re(v / v_q)``, in the mode's real invariant subspace (``span(Re v, Im v)``, or ``v`` itself for
-    a real mode), its pitch-rate component 1."""
+RATES = ("q", "p", "r")
+"""Rate channels a mode excitation can be scaled on: pitch, roll and yaw rate."""
+
+
+def rate_channel(model: LinearModel, mode, rate: str = "dominant") -> str:
+    """The state a mode excitation is scaled on: ``rate`` itself (``q``, ``p`` or ``r``), or for
+    ``dominant`` the rotational rate with the largest component in the mode's eigenvector (pitch
+    rate on a longitudinal model, the only one it has)."""
+    present = [c for c in RATES if c in model.states]
+    if rate != "dominant":
+        if rate not in present:
+            raise ConfigError(f"mode-excitation: parameters.rate {rate!r} is not a state of {model.label} "
+                              f"(expected one of {', '.join(present + ['dominant'])})")
+        return rate
     v = np.asarray(mode.eigenvector, dtype=complex)
-    iq = model.state_index("q")
-    if abs(v[iq]) <= 1e-9 * np.max(np.abs(v)):
-        raise ConfigError(f"mode {mode.index} (lambda = {mode.eigenvalue:.4f} rad/s) has no pitch rate: "
-                          "mode-excitation cannot scale it to peak_pitch_rate_deg_s")
-    return np.real(v / v[iq])
+    return max(present, key=lambda c: abs(v[model.state_index(c)]))
+
+
+def mode_direction(model: LinearModel, mode, rate: str = "q") -> np.ndarray:
+    """The real vector along which ``mode-excitation`` forces the state equation:
+    ``Re(v / v_c)``, in the mode's real invariant subspace (``span(Re v, Im v)``, or ``v`` itself for
+    a real mode), its component in the rate channel ``c`` (:func:`rate_channel`) 1."""
+    v = np.asarray(mode.eigenvector, dtype=complex)
+    ic = model.state_index(rate)
+    if abs(v[ic]) <= 1e-9 * np.max(np.abs(v)):
+        raise ConfigError(f"mode {mode.index} (lambda = {mode.eigenvalue:.4f} rad/s) has no {rate} component: "
+                          f"mode-excitation cannot scale it to peak_rate_deg_s on {rate}")
+    return np.real(v / v[ic])
 
 
 _VALIDITY_WORDS = {"max_speed_deviation_kt": ("speed deviation |(delta u, delta w)|", "kt"),
@@ -748,8 +767,9 @@ def run_task(task: Task, model: LinearModel, mode=None, check: bool = True) -> T
 
             if mode is None:
                 mode = select_mode(eigenmodes(model), task.param("mode"))
-            iq = model.state_index("q")
-            b = mode_direction(model, mode)
+            rate = rate_channel(model, mode, str(task.param("rate")))
+            iq = model.state_index(rate)
+            b = mode_direction(model, mode, rate)
             # the hold's input column, the integral of exp(A s) b over a step, lies in the subspace too
             g = zoh(model.A, b[:, None], dt)[1][:, 0]
             pulse_s = float(task.param("pulse_s"))
@@ -759,8 +779,8 @@ def run_task(task: Task, model: LinearModel, mode=None, check: bool = True) -> T
             peak = np.max(np.abs(x[:, iq]))
             if not peak > 0:
                 raise ConfigError(f"task {task.name!r}: duration_s {task.duration_s:g} s is too short to excite "
-                                  "the mode (no pitch rate)")
-            x *= math.radians(float(task.param("peak_pitch_rate_deg_s"))) / peak
+                                  f"the mode (no {rate} response)")
+            x *= math.radians(float(task.param("peak_rate_deg_s"))) / peak
             note = (f"mode {mode.index} (lambda = {mode.eigenvalue:.4f} rad/s) excited from trim by a {pulse_s:g} s "
                     "pulse in its own invariant subspace")
         elif task.kind in SIX_AXIS_KINDS:

@@ -47,7 +47,7 @@ def test_mode_excitation_is_the_pure_mode_from_trim(model20, which):
     # the slow real modes carry little pitch rate: a small one keeps their speed change valid
     peak = 0.1 if which == "real" else 3.0
     dt = 0.02
-    task = Task("m", "mode-excitation", 20.0, dt, {"peak_pitch_rate_deg_s": peak, "pulse_s": 0.5})
+    task = Task("m", "mode-excitation", 20.0, dt, {"peak_rate_deg_s": peak, "rate": "dominant", "pulse_s": 0.5})
     h = run_task(task, model20, mode=mode)
     np.testing.assert_array_equal(h.states[0], 0.0)
     np.testing.assert_array_equal(h.washout_input[0], 0.0)
@@ -320,3 +320,57 @@ def test_applies_to_in_words():
     assert not admits("x", None, 10.0) and AppliesTo().admits("x", None, 1e3)
     with pytest.raises(ConfigError, match="unknown vehicle kind 'boat'"):
         AppliesTo(kinds=("boat",))
+
+
+def test_mode_excitation_of_a_lateral_mode():
+    """On a six-axis model the Dutch roll is excited alone and scaled on its dominant rate (roll or
+    yaw): the peak of that rate is the task's amplitude, nothing of the other modes enters, and the
+    other rate can be asked for instead."""
+    from emdopt.io.config import get_task, get_vehicle
+    from emdopt.emd import name_mode
+    from emdopt.tasks import rate_channel
+    from emdopt.vehicle import build_model
+
+    model = build_model(get_vehicle("c172x-6dof"), axes="all")
+    modes = eigenmodes(model)
+    dutch = next(m for m in modes if name_mode(m, model) == "Dutch roll" and m.eigenvalue.imag > 0)
+    task = get_task("mode-excitation")
+    h = run_task(task, model, mode=dutch)
+    rate = rate_channel(model, dutch)
+    assert rate in ("p", "r")
+    v = np.asarray(dutch.eigenvector)
+    assert abs(v[model.state_index(rate)]) == max(abs(v[model.state_index(c)]) for c in ("q", "p", "r"))
+    assert np.max(np.abs(h.states[:, model.state_index(rate)])) == pytest.approx(np.radians(3.0), rel=1e-12)
+    lam, W = np.linalg.eig(model.A)
+    r = np.linalg.solve(W, h.states.T.astype(complex))
+    own = (np.abs(lam - dutch.eigenvalue) < 1e-9) | (np.abs(lam - np.conj(dutch.eigenvalue)) < 1e-9)
+    assert np.max(np.abs(r[~own])) < 1e-10 * np.max(np.abs(r[own]))
+    # scaled on the other lateral rate explicitly: that rate peaks at the amplitude instead
+    other = "p" if rate == "r" else "r"
+    h2 = run_task(replace(task, parameters={**task.parameters, "rate": other}), model, mode=dutch)
+    assert np.max(np.abs(h2.states[:, model.state_index(other)])) == pytest.approx(np.radians(3.0), rel=1e-12)
+
+
+def test_mode_excitation_rate_on_a_longitudinal_model_is_pitch(model20):
+    """``dominant`` on a longitudinal model is the pitch rate, bit for bit; a rate the model lacks and
+    the former amplitude key are one-line errors."""
+    from emdopt.errors import ConfigError
+
+    base = Task("m", "mode-excitation", 10.0, 0.01, {})
+    q = run_task(replace(base, parameters={"rate": "q"}), model20)
+    np.testing.assert_array_equal(run_task(base, model20).states, q.states)
+    with pytest.raises(ConfigError, match="rate 'p' is not a state"):
+        run_task(replace(base, parameters={"rate": "p"}), model20)
+
+
+def test_former_amplitude_key_names_its_replacement(tmp_path):
+    from emdopt.errors import ConfigError
+    from emdopt.io.config import load_task
+
+    f = tmp_path / "m.yaml"
+    f.write_text("name: m\nkind: mode-excitation\nduration_s: 10\nstep_s: 0.01\nparameters:\n  peak_pitch_rate_deg_s: 3\n")
+    with pytest.raises(ConfigError, match=r"m\.yaml:6: parameters\.peak_pitch_rate_deg_s.*replaced by peak_rate_deg_s"):
+        load_task(f)
+    f.write_text("name: m\nkind: mode-excitation\nduration_s: 10\nstep_s: 0.01\nparameters:\n  rate: pitch\n")
+    with pytest.raises(ConfigError, match=r"parameters\.rate.*expected one of q, p, r, dominant"):
+        load_task(f)

@@ -174,7 +174,7 @@ def test_task_exchange_matches_full_problem(model20, fastest_mode):
     """A binding long task not in the first NLP is added, and the result equals the full solve."""
     config = replace(get_tuning("default"), spread_starts=0)
     platform = get_platform(config.platform)
-    gentle = replace(get_task("mode-excitation").with_timing(step_s=TASK_STEP), parameters={"peak_pitch_rate_deg_s": 0.3})
+    gentle = replace(get_task("mode-excitation").with_timing(step_s=TASK_STEP), parameters={"peak_rate_deg_s": 0.3, "rate": "q"})
     histories = [run_task(get_task("accel-decel").with_timing(step_s=TASK_STEP), model20), run_task(gentle, model20)]
     baselines = {n: get_washout(n) for n in config.baselines}
     settings = SolverSettings(**config.solver)

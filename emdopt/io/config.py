@@ -864,9 +864,18 @@ def load_task(path: str | os.PathLike):
             if kind == "accel-decel" and old in pm:
                 ck.fail(f"parameters.{old}", "replaced by speed_below_trim_kt and speed_above_trim_kt (the task is "
                                              "flown about the model's trim)", ck.line_of(pm, old))
+        if kind == "mode-excitation" and "peak_pitch_rate_deg_s" in pm:
+            ck.fail("parameters.peak_pitch_rate_deg_s", "replaced by peak_rate_deg_s (the peak of the mode's rate "
+                                                        "channel, parameters.rate: q, p, r or dominant)",
+                    ck.line_of(pm, "peak_pitch_rate_deg_s"))
         ck.keys(pm, "parameters", [], list(KINDS[kind]))
         for k in pm:
-            if k == "mode":
+            if k == "rate":
+                v = pm[k]
+                if v not in ("q", "p", "r", "dominant"):
+                    ck.fail("parameters.rate", f"expected one of q, p, r, dominant, found {v!r}", ck.line_of(pm, k))
+                params[k] = v
+            elif k == "mode":
                 v = pm[k]
                 if not (v == "fastest" or (isinstance(v, int) and not isinstance(v, bool) and v >= 0)):
                     ck.fail("parameters.mode", f"expected 'fastest' or a mode index, found {v!r}", ck.line_of(pm, k))

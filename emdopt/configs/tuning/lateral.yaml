@@ -1,10 +1,10 @@
 # Lateral-directional tuning problem for `emdopt tune --tuning lateral` (docs/tuning.md#six-axes):
 # the Dutch roll of the six-axis Cessna 172 (JSBSim c172x, 100 kt, 4000 ft) on the SRS hexapod along
-# an aileron doublet. The longitudinal channels are fixed at set C (emd-ch47); the roll, sway,
+# an aileron doublet and the free response of the Dutch roll. The longitudinal channels are fixed at set C (emd-ch47); the roll, sway,
 # roll-tilt and yaw gains and frequencies are free, their dampings fixed at the SRS default 1.0.
 # --vehicle and --trim override the vehicle and trim named here.
 name: lateral
-description: c172x six-axis Dutch roll at 100 kt, SRS hexapod, aileron doublet
+description: c172x six-axis Dutch roll at 100 kt, SRS hexapod, aileron doublet and mode excitation
 vehicle: c172x-6dof
 trim_kt: 100
 axes: all                 # the coupled six-axis vehicle, washout and cues (q, fx, fz, p, r, fy)
@@ -58,7 +58,7 @@ weights: {q: 1.0, fx: 0.1, fz: 1.0, p: 1.0, r: 1.0, fy: 0.1}   # ratio cost (rep
 modes:
   - {mode: Dutch roll, weight: 1.0}   # the fastest stable mode named Dutch roll in the band
 platform: srs
-tasks: [aileron-doublet]
+tasks: [aileron-doublet, mode-excitation]   # the mode excitation flies the judged mode, scaled on its dominant rate
 margin_m: 0.02
 check_rates: false
 tilt_rate_limit_deg_s: 3.0
