@@ -102,3 +102,30 @@ def test_cli_plot_laplace_channels(capsys, tmp_path, channel):
     assert main(["plot", "laplace", "--washout", "stoev", "--channel", channel, "--out", str(png)]) == 0
     capsys.readouterr()
     assert_picture(png)
+
+
+@pytest.mark.parametrize("axes", ["longitudinal", "all"])
+def test_plot_perceived_draws_every_cue(axes, washouts):
+    """One panel per perceived cue: three on a longitudinal task, six on a six-axis one, each with the
+    vehicle's line equal to its perceived history and the threshold band around it."""
+    from emdopt.io.config import get_task, get_vehicle
+    from emdopt.motion import simulate_washout
+    from emdopt.perception import get_perception, perceived_histories
+    from emdopt.plots.perceived_plot import plot_perceived
+    from emdopt.tasks import run_task
+    from emdopt.vehicle import build_model
+
+    model = build_model(get_vehicle("ch47"), 20.0, axes=axes)
+    task = get_task("lateral-cyclic-doublet" if axes == "all" else "cyclic-doublet")
+    motion = simulate_washout(washouts["emd-ch47"], run_task(task, model))
+    perception = get_perception()
+    fig = plot_perceived({"emd-ch47": motion}, perception, task.name)
+    panels = [ax for ax in fig.axes if ax.get_ylabel().startswith("perceived")]
+    assert len(panels) == (6 if axes == "all" else 3)
+    ph = perceived_histories(motion, perception)
+    cues = ["q", "fx", "fz", "p", "r", "fy"][:len(panels)]
+    assert sorted(ax.get_ylabel().split()[1] for ax in panels) == sorted(cues)
+    for ax in panels:
+        c = ax.get_ylabel().split()[1]
+        scale = np.degrees(1.0) if c in ("q", "p", "r") else 1.0
+        np.testing.assert_allclose(ax.get_lines()[0].get_ydata(), ph.vehicle[:, cues.index(c)] * scale)

@@ -34,15 +34,17 @@ def table(headers: Sequence[str], rows: Iterable[Sequence[Any]]) -> str:
 # arguments and objects shared by the vehicle commands
 
 
-def add_vehicle_arguments(p, mode: bool = True, axes: bool = False) -> None:
+def add_vehicle_arguments(p, mode: bool = True, axes: bool = False, defaults_from: str | None = None) -> None:
     """--vehicle, --trim, --no-scas, --band, with ``mode`` --mode, with ``axes`` --axes
-    (longitudinal | all: the model :func:`load_model` builds)."""
+    (longitudinal | all: the model :func:`load_model` builds); ``defaults_from`` names a file
+    whose vehicle and trim come first (the help says so; the command resolves them)."""
     from ..workflows import DEFAULT_VEHICLE
 
+    first = f"the {defaults_from}'s, else " if defaults_from else ""
     p.add_argument("--vehicle", default=DEFAULT_VEHICLE, metavar="NAME_OR_PATH",
-                   help=f"vehicle name or YAML file (default: {DEFAULT_VEHICLE})")
+                   help=f"vehicle name or YAML file (default: {first}{DEFAULT_VEHICLE})")
     p.add_argument("--trim", type=float, default=None, metavar="KT",
-                   help="trim airspeed [kt] (default: the vehicle file's default_trim_kt; a speed between "
+                   help=f"trim airspeed [kt] (default: {first}the vehicle file's default_trim_kt; a speed between "
                         "two trim points is interpolated)")
     p.add_argument("--no-scas", action="store_true", help="bare airframe, without the stability augmentation")
     p.add_argument("--band", type=float, nargs=2, metavar=("LO", "HI"), default=None,

@@ -9,7 +9,6 @@ import shlex
 from ._common import add_vehicle_arguments, band_of, fmt, json_ready, load_model, print_json, table
 
 
-
 def register(sub) -> None:
     p = sub.add_parser("tune", help="optimise a washout set with EMD under workspace limits",
                        description="Find the washout set that distorts the chosen vehicle eigenmode least while the "
@@ -21,7 +20,7 @@ def register(sub) -> None:
                               "'infeasible' (infeasible.yaml), never as the optimum; 2 no result: bad input, or the "
                               "problem shown infeasible before any solve (one line on stderr). Times are only in the "
                               "JSON's \"timing\" key and the text's last line, starting with 'timing:'.")
-    add_vehicle_arguments(p)
+    add_vehicle_arguments(p, defaults_from="tuning file")
     p.add_argument("--tuning", default="default", metavar="FILE", help="tuning problem name or YAML file (default: default)")
     p.add_argument("--platform", metavar="NAME_OR_PATH", help="platform (default: the tuning file's, srs)")
     p.add_argument("--task", action="append", metavar="NAME_OR_PATH",
@@ -39,8 +38,6 @@ def register(sub) -> None:
 SENSITIVITY_STEPS = {"margin_m": 0.01, "tilt_rate_limit": 0.1}
 """Moves of a limit the sensitivity lines are read at, in the limit's unit (10 mm of margin,
 0.1 deg/s of tilt rate); parameter bounds move by 0.01 of their unit."""
-
-
 
 
 EXIT_INFEASIBLE = 4
