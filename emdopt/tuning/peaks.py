@@ -357,56 +357,83 @@ class PerceivedTaskCost:
         self.thresholds = np.array([perception.threshold(c) for c in CHANNELS])
         self.cols = [SIGNALS.index(f"{c}_s") for c in CHANNELS]
         self.tasks = list(tasks)
-        self.reference = [np.stack([F.apply(np.asarray(U, dtype=float)[:, k]) for k, F in enumerate(self.filters)], axis=1)
-                          for U in inputs]
+        inputs = [np.asarray(U, dtype=float) for U in inputs]
+        self.lengths = [U.shape[0] for U in inputs]
+        # every task runs through each filter in the same call: stacked along a second axis, each
+        # zero-padded to the longest (the filters are causal and start at rest, so a task's own
+        # samples do not see the padding; errors past a task's end are set to zero)
+        N = max(self.lengths, default=0)
+        self._mask = np.zeros((N, len(inputs)), dtype=bool)
+        for t, n in enumerate(self.lengths):
+            self._mask[:n, t] = True
+        self._scale = np.array([1.0 / n for n in self.lengths])  # mean over each task's samples
+        padded = np.zeros((N, len(inputs), len(CHANNELS)))
+        for t, U in enumerate(inputs):
+            padded[:U.shape[0], t] = U[:, :len(CHANNELS)]
+        ref = np.stack([F.apply(padded[:, :, k]) for k, F in enumerate(self.filters)], axis=2)
+        self.reference = [ref[:n, t] for t, n in enumerate(self.lengths)]
+        self._reference = ref
         self._memo = None  # (the results, their errors, filtered derivatives): one point's work
 
-    def errors(self, res) -> list[np.ndarray]:
-        """Perceived errors ``e`` (samples x 3) [threshold units] of each task."""
+    def _errors(self, res) -> np.ndarray:
+        """Perceived errors of every task, stacked (samples x tasks x 3, zero past each task's end)."""
         memo = self._memo
         if memo is not None and memo[0] is res:
             # the value, gradient and Hessian at one point filter the same outputs once
-            return [e.copy() for e in memo[1]]
-        out = []
-        for t, ref in zip(self.tasks, self.reference):
-            Y = res[t].Y
-            out.append(np.stack([F.apply(Y[:, col]) for F, col in zip(self.filters, self.cols)], axis=1) - ref)
-        out = [e / self.thresholds for e in out]
-        self._memo = (res, [e.copy() for e in out], {})
-        return out
+            return memo[1]
+        Y = np.zeros(self._reference.shape)
+        for t, n in zip(self.tasks, self.lengths):
+            Y[:n, self.tasks.index(t)] = res[t].Y[:, self.cols]
+        E = np.stack([F.apply(Y[:, :, k]) for k, F in enumerate(self.filters)], axis=2) - self._reference
+        E /= self.thresholds
+        E[~self._mask] = 0.0
+        self._memo = (res, E, {})
+        return E
 
-    def _filtered_derivatives(self, res, t: int, k: int) -> np.ndarray:
-        """``F_c(dy_s,c / dtheta) / T_c`` of task ``t``, channel ``k`` (samples x parameters)."""
-        self.errors(res)
+    def errors(self, res) -> list[np.ndarray]:
+        """Perceived errors ``e`` (samples x 3) [threshold units] of each task."""
+        E = self._errors(res)
+        return [E[:n, i].copy() for i, n in enumerate(self.lengths)]
+
+    def _filtered_derivatives(self, res, k: int) -> np.ndarray:
+        """``F_c(dy_s,c / dtheta) / T_c`` of channel ``k`` for every task (samples x tasks x
+        parameters, zero past each task's end)."""
+        self._errors(res)
         cache = self._memo[2]
-        if (t, k) not in cache:
-            cache[(t, k)] = self.filters[k].apply(res[t].dY[:, self.cols[k], :]) / self.thresholds[k]
-        return cache[(t, k)]
+        if k not in cache:
+            first = res[self.tasks[0]].dY
+            dY = np.zeros(self._reference.shape[:2] + (first.shape[-1],))
+            for i, (t, n) in enumerate(zip(self.tasks, self.lengths)):
+                dY[:n, i] = res[t].dY[:, self.cols[k], :]
+            de = self.filters[k].apply(dY) / self.thresholds[k]
+            de[~self._mask] = 0.0
+            cache[k] = de
+        return cache[k]
 
     def terms(self, res) -> np.ndarray:
         """``mean_k e^2`` per task and channel (tasks x 3)."""
-        return np.array([np.mean(e * e, axis=0) for e in self.errors(res)])
+        E = self._errors(res)
+        return np.einsum("ntc,ntc->tc", E, E) * self._scale[:, None]
 
     def value(self, res) -> float:
         return float(self.terms(res).sum())
 
     def gradient(self, res) -> np.ndarray:
+        E = self._errors(res) * (2.0 * self._scale)[None, :, None]
         g = 0.0
-        for t, e in zip(self.tasks, self.errors(res)):
-            N = e.shape[0]
-            for k in range(len(self.filters)):
-                de = self._filtered_derivatives(res, t, k)
-                g = g + (2.0 / N) * (e[:, k] @ de)
+        for k in range(len(self.filters)):
+            g = g + np.tensordot(E[:, :, k], self._filtered_derivatives(res, k), ([0, 1], [0, 1]))
         return np.asarray(g, dtype=float)
 
     def hessian(self, res, sigma: float, weights: list[np.ndarray]) -> np.ndarray:
         """``sigma`` times the Gauss-Newton part ``(2/N) sum de de^T``; the part with the washout's
         second derivatives goes into ``weights`` (per task, samples x signals) to be contracted."""
+        E = self._errors(res) * (2.0 * sigma * self._scale)[None, :, None]
         H = 0.0
-        for t, e in zip(self.tasks, self.errors(res)):
-            N = e.shape[0]
-            for k, (F, col) in enumerate(zip(self.filters, self.cols)):
-                de = self._filtered_derivatives(res, t, k)
-                H = H + (2.0 * sigma / N) * (de.T @ de)
-                weights[t][:, col] += (2.0 * sigma / N) * F.adjoint(e[:, k]) / self.thresholds[k]
+        for k, (F, col) in enumerate(zip(self.filters, self.cols)):
+            de = self._filtered_derivatives(res, k)
+            H = H + np.tensordot(de * (2.0 * sigma * self._scale)[None, :, None], de, ([0, 1], [0, 1]))
+            v = F.adjoint(E[:, :, k]) / self.thresholds[k]
+            for i, (t, n) in enumerate(zip(self.tasks, self.lengths)):
+                weights[t][:, col] += v[:n, i]
         return np.asarray(H, dtype=float)

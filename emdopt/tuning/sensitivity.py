@@ -185,7 +185,13 @@ class TaskInput:
 class Recursion:
     """``z_{k+1} = Phi z_k + f_k``, ``z_0 = 0``, for any forcing, in the coordinates of the real
     Schur form ``Phi = Q T Q^T`` (T quasi-triangular): block by block, each a first-order recursion
-    (a real eigenvalue) or a second-order one (a complex pair), run by ``scipy.signal.lfilter``."""
+    (a real eigenvalue) or a second-order one (a complex pair), run by ``scipy.signal.lfilter``.
+
+    :meth:`run` takes and returns arrays in the original coordinates with time first;
+    :meth:`solve` runs in place on arrays already in Schur coordinates with time last (the layout
+    the filters run along), which is how the sensitivities use it: any number of leading axes
+    (tasks, parameters) are filtered in the same calls.
+    """
 
     def __init__(self, Phi: np.ndarray) -> None:
         from scipy.linalg import schur
@@ -197,35 +203,71 @@ class Recursion:
             size = 2 if a + 1 < n and self.T[a + 1, a] != 0.0 else 1
             self.blocks.append((a, size))
             a += size
+        # per block: its filter (denominator and, for a pair, the entries of the 2 x 2 block)
+        self._filters = []
+        for a, size in self.blocks:
+            if size == 1:
+                self._filters.append(np.array([1.0, -self.T[a, a]]))
+            else:
+                (b11, b12), (b21, b22) = self.T[a:a + 2, a:a + 2]
+                self._filters.append(np.array([1.0, -(b11 + b22), b11 * b22 - b12 * b21]))
 
     def run(self, f: np.ndarray, transpose: bool = False) -> np.ndarray:
         """States (time x ... x n) for a forcing of the same shape (time first); with
         ``transpose``, of the recursion with ``Phi^T = Q T^T Q^T`` instead."""
+        w = self.Q.T @ np.moveaxis(np.asarray(f, dtype=float), 0, -1)  # (..., n, time), a new array
+        self.solve(w, transpose)
+        return np.moveaxis(self.Q @ w, -1, 0)
+
+    def solve(self, w: np.ndarray, transpose: bool = False) -> np.ndarray:
+        """In place: the forcing ``w`` (... x n x time, Schur coordinates, time last) becomes the
+        states of ``z_{k+1} = T z_k + w_k`` (``T^T`` with ``transpose``), ``z_0 = 0``; returns ``w``."""
         from scipy.signal import lfilter  # scipy.signal costs ~1 s of import: only when a recursion runs
 
+        n = self.n
         T = self.T.T if transpose else self.T
-        w = self.Q.T @ np.moveaxis(f, 0, -1)  # (..., n, time)
-        blocks = self.blocks if transpose else self.blocks[::-1]
-        for a, size in blocks:
-            blk = slice(a, a + size)
-            h = w[..., blk, :]
-            if transpose and a > 0:
-                h = h + T[blk, :a] @ w[..., :a, :]
-            elif not transpose and a + size < self.n:
-                h = h + T[blk, a + size:] @ w[..., a + size:, :]
+        order = range(len(self.blocks)) if transpose else range(len(self.blocks) - 1, -1, -1)
+        for b in order:
+            a, size = self.blocks[b]
+            den = self._filters[b]
+            if transpose:
+                h = w[..., a:a + size, :] + T[a:a + size, :a] @ w[..., :a, :] if a > 0 else w[..., a:a + size, :]
+            else:
+                e = a + size
+                h = w[..., a:e, :] + T[a:e, e:] @ w[..., e:, :] if e < n else w[..., a:e, :]
             if size == 1:
-                w[..., blk, :] = lfilter([0.0, 1.0], [1.0, -T[a, a]], h, axis=-1)
+                w[..., a:a + 1, :] = lfilter(_DELAY, den, h, axis=-1)
                 continue
-            (b11, b12), (b21, b22) = T[blk, blk]
+            (b11, b12), (b21, b22) = T[a:a + 2, a:a + 2]
             h1, h2 = h[..., 0, :], h[..., 1, :]
-            x = np.zeros_like(h)
+            x = np.zeros(h.shape)
             # (zI - B)^-1 = [[z - b22, b12], [b21, z - b11]] / det(zI - B), in powers of 1/z
             x[..., 0, 1:] = h1[..., :-1]
             x[..., 1, 1:] = h2[..., :-1]
             x[..., 0, 2:] += -b22 * h1[..., :-2] + b12 * h2[..., :-2]
             x[..., 1, 2:] += b21 * h1[..., :-2] - b11 * h2[..., :-2]
-            w[..., blk, :] = lfilter([1.0], [1.0, -(b11 + b22), b11 * b22 - b12 * b21], x, axis=-1)
-        return np.moveaxis(self.Q @ w, -1, 0)
+            w[..., a:a + 2, :] = lfilter(_ONE, den, x, axis=-1)
+        return w
+
+
+_DELAY = np.array([0.0, 1.0])
+_ONE = np.array([1.0])
+
+
+class TaskBatch:
+    """Tasks stacked for one evaluation: their inputs ``U`` (tasks x inputs x samples, time last),
+    each zero-padded to the longest. The recursions are causal and start at rest, so the samples
+    of a task before its end do not see the padding: the tasks run in the same filter calls, and
+    each takes its own samples back."""
+
+    def __init__(self, tasks: Sequence[TaskInput]) -> None:
+        self.tasks = tuple(tasks)
+        self.lengths = [t.N for t in self.tasks]
+        self.N = max(self.lengths, default=0)
+        m = self.tasks[0].U.shape[1] if self.tasks else 0
+        self.U = np.zeros((len(self.tasks), m, self.N))
+        for i, t in enumerate(self.tasks):
+            self.U[i, :, :t.N] = t.U.T
 
 
 class WashoutSensitivity:
@@ -288,6 +330,7 @@ class WashoutSensitivity:
         self._values = ca.Function("washout_matrices", [P], [flat(values)])
         self._mats = ca.Function("washout_matrix_derivatives", [P], [flat(exprs)])
         self._states = None  # the last point's states (reused when its derivatives follow)
+        self._batch: TaskBatch | None = None  # the last task list, stacked
 
     def matrices(self, theta: Sequence[float]) -> list[tuple[list[int], list[int], np.ndarray, np.ndarray]]:
         """Each chain's states, inputs and zero-order-hold matrices ``Phi, Gamma`` at ``theta``."""
@@ -303,24 +346,31 @@ class WashoutSensitivity:
         Pu = ca.vertcat(*[P[i] for i in used]) if used else ca.SX(0, 1)
         return [v, ca.jacobian(v, Pu)]
 
-    def _states_along(self, theta: np.ndarray, mats: list, tasks: Sequence[TaskInput]):
-        """The washout's states and outputs along each task."""
-        results = [TaskSensitivity(t.N, self.n_out, self.p, self, theta) for t in tasks]
+    def _stacked(self, tasks: Sequence[TaskInput]) -> TaskBatch:
+        b = self._batch
+        if b is None or len(b.tasks) != len(tasks) or any(x is not y for x, y in zip(b.tasks, tasks)):
+            b = self._batch = TaskBatch(tasks)
+        return b
+
+    def _states_along(self, mats: list, batch: TaskBatch):
+        """The washout's states (Schur coordinates of each chain) and outputs along every task of
+        the batch: outputs (tasks x outputs x samples) and per chain its recursion, matrices and
+        states (tasks x states x samples)."""
+        U = batch.U
+        Y = np.zeros((len(batch.tasks), self.n_out, batch.N))
         chains = []
         for c, chain in enumerate(self.chains):
             n, m = len(chain.states), len(chain.inputs)
             Phi, Gam, Cc = _split(mats[2 * c], n, m, self.n_out)
             rec = Recursion(Phi)
-            xs = []
-            for task, res in zip(tasks, results):
-                x = rec.run(task.U[:, chain.inputs] @ Gam.T)
-                res.Y += x @ Cc.T
-                xs.append(x)
-            chains.append((rec, Phi, Cc, xs))
+            Cz = Cc @ rec.Q
+            Uc = U[:, chain.inputs, :]
+            z = rec.solve((rec.Q.T @ Gam) @ Uc)
+            Y += Cz @ z
+            chains.append((rec, Cz, z, Uc))
         Dm = mats[2 * len(self.chains)].reshape(self.n_inputs, self.n_out).T
-        for task, res in zip(tasks, results):
-            res.Y += task.U @ Dm.T
-        return results, chains
+        Y += Dm @ U
+        return Y, chains
 
     def _unpack(self, theta: np.ndarray, order: int) -> list[np.ndarray]:
         fn, sizes = (self._mats, self._sizes) if order else (self._values, self._sizes0)
@@ -334,45 +384,62 @@ class WashoutSensitivity:
 
     def evaluate(self, theta: np.ndarray, tasks: Sequence[TaskInput], order: int = 2) -> list["TaskSensitivity"]:
         """Outputs along each task (order 0), with gradients (order 1) and the means to contract
-        their second derivatives (order 2)."""
+        their second derivatives (order 2, :meth:`contract`). Every task runs in the same
+        recursions (:class:`TaskBatch`)."""
         theta = np.asarray(theta, dtype=float).ravel()
+        batch = self._stacked(tasks)
         mats = self._unpack(theta, order)
         key = (theta.tobytes(), tuple(id(t) for t in tasks))
         if self._states is not None and self._states[0] == key:
             # the states at this point are known from a values-only call (an optimiser's trial point)
-            Ys, chains = self._states[1]
-            results = [TaskSensitivity(t.N, self.n_out, self.p, self, theta) for t in tasks]
-            for res, Y in zip(results, Ys):
-                res.Y = Y.copy()
+            Y, chains = self._states[1]
         else:
-            results, chains = self._states_along(theta, mats, tasks)
-            self._states = (key, ([r.Y.copy() for r in results], chains))
+            Y, chains = self._states_along(mats, batch)
+            self._states = (key, (Y, chains))
+        ev = _Evaluation(self, theta, batch, Y)
+        results = [TaskSensitivity(N, self.n_out, self.p, self, theta, ev, t) for t, N in enumerate(batch.lengths)]
         if not order:
             return results
-        for task, res in zip(tasks, results):
-            res.dY = np.zeros((task.N, self.n_out, self.p))
-        for c, (chain, (rec, Phi, Cc, xs)) in enumerate(zip(self.chains, chains)):
-            p = len(chain.params)
-            if not p:
+        nT, N = len(batch.tasks), batch.N
+        dY = np.zeros((nT, N, self.n_out, self.p))
+        for c, (chain, (rec, Cz, z, Uc)) in enumerate(zip(self.chains, chains)):
+            q = len(chain.params)
+            if not q:
                 continue
-            v, J = mats[2 * c: 2 * c + 2]
             n, m = len(chain.states), len(chain.inputs)
-            dPhi, dGam, dC = _split(J.T, n, m, self.n_out)
-            for task, res, x in zip(tasks, results, xs):
-                U = task.U[:, chain.inputs]
-                F = np.tensordot(x, dPhi, ([1], [2])) + np.tensordot(U, dGam, ([1], [2]))  # (N, q, n)
-                S = rec.run(F)
-                res.dY[:, :, chain.params] += (np.tensordot(x, dC, ([1], [2])) + S @ Cc.T).transpose(0, 2, 1)
-                if order >= 2:
-                    res._chains.append(_ChainState(c, chain.params, rec, Cc, dPhi, dC, x, S, U))
+            dPhi, dGam, dC = _split(mats[2 * c + 1].T, n, m, self.n_out)
+            Q = rec.Q
+            dPz, dGz, dCz = Q.T @ dPhi @ Q, Q.T @ dGam, dC @ Q  # (q, n, n), (q, n, m), (q, r, n)
+            # forcing of the first-order sensitivities, tasks x q x n x samples, then the states
+            S = rec.solve(dPz @ z[:, None] + dGz @ Uc[:, None])
+            d = dCz @ z[:, None] + Cz @ S  # tasks x q x outputs x samples
+            dY[:, :, :, chain.params] += d.transpose(0, 3, 2, 1)
+            if order >= 2:
+                ev.chains.append(_ChainState(c, chain.params, rec, Cz, dPz, dCz, z, S, Uc))
         if self._D_params:
             JD = mats[2 * len(self.chains) + 1]
-            for task, res in zip(tasks, results):
-                for i, gi in enumerate(self._D_params):
-                    res.dY[:, :, gi] += task.U @ JD[:, i].reshape(self.n_inputs, self.n_out)
-                if order >= 2:
-                    res._direct = task.U
+            for i, gi in enumerate(self._D_params):
+                dY[:, :, :, gi] += (JD[:, i].reshape(self.n_inputs, self.n_out).T @ batch.U).transpose(0, 2, 1)
+            if order >= 2:
+                ev.direct = True
+        for t, res in enumerate(results):
+            res.dY = dY[t, :res.N]
         return results
+
+    def contract(self, results: Sequence["TaskSensitivity"], weights: Sequence[np.ndarray | None]) -> np.ndarray:
+        """``sum_t sum_k sum_o w_t[k, o] d2Y_t[k, o] / dtheta^2`` (parameters x parameters) over the
+        tasks of one evaluation (order 2), for weights ``w_t`` (samples x outputs, None: zero),
+        with one adjoint recursion per chain for all the tasks."""
+        if not results:
+            return np.zeros((self.p, self.p))
+        ev = results[0]._evaluation
+        W = np.zeros((len(ev.batch.tasks), self.n_out, ev.batch.N))
+        for r, w in zip(results, weights):
+            if r._evaluation is not ev:
+                raise ValueError("contract: the results come from different evaluations")
+            if w is not None:
+                W[r._index, :, :r.N] = np.asarray(w, dtype=float).T
+        return ev.contract(W)
 
 
 @dataclass
@@ -380,12 +447,61 @@ class _ChainState:
     index: int
     params: list[int]
     rec: Recursion
-    C: np.ndarray
-    dPhi: np.ndarray  # (q, n, n)
-    dC: np.ndarray  # (q, r, n)
-    x: np.ndarray  # (N, n)
-    S: np.ndarray  # (N, q, n)
-    U: np.ndarray  # (N, m)
+    Cz: np.ndarray  # (r, n): output matrix in Schur coordinates
+    dPz: np.ndarray  # (q, n, n): Q^T Phi_i Q
+    dCz: np.ndarray  # (q, r, n): C_i Q
+    z: np.ndarray  # (tasks, n, N): states in Schur coordinates
+    S: np.ndarray  # (tasks, q, n, N): their sensitivities
+    U: np.ndarray  # (tasks, m, N)
+
+
+class _Evaluation:
+    """One evaluation of a task batch at one point: outputs and, at order 2, what the Hessian
+    contraction needs."""
+
+    def __init__(self, owner: WashoutSensitivity, theta: np.ndarray, batch: TaskBatch, Y: np.ndarray) -> None:
+        self.owner, self.theta, self.batch, self.Y = owner, theta, batch, Y
+        self.chains: list[_ChainState] = []
+        self.direct = False
+
+    def contract(self, W: np.ndarray) -> np.ndarray:
+        """The contraction for weights ``W`` (tasks x outputs x samples, zero past each task's end)."""
+        owner = self.owner
+        H = np.zeros((owner.p, owner.p))
+        wv = np.zeros(owner._offsets[-1])
+        nz = np.flatnonzero(np.any(W != 0, axis=(0, 1)))
+        last = int(nz[-1]) if len(nz) else 0  # no weight after this sample in any task
+        for cs in self.chains:
+            Q = cs.rec.Q
+            n = Q.shape[0]
+            # terms of the output matrix' first derivatives: sum_k w_k^T C_i S_l,k
+            wdC = cs.dCz.transpose(0, 2, 1) @ W[:, None]  # (tasks, q, n, N)
+            cross = np.tensordot(wdC, cs.S, ([0, 2, 3], [0, 2, 3]))
+            loc = cross + cross.T
+            M_Phi = np.zeros((n, n))
+            M_Gam = np.zeros((n, cs.U.shape[1]))
+            if last > 0:
+                # adjoint: lam_j = sum_{k>j} (Phi^T)^(k-1-j) C^T w_k, j < last (the recursion backwards)
+                a = cs.Cz.T @ W[:, :, last::-1]  # (tasks, n, last + 1), Schur coordinates, reversed
+                lam = cs.rec.solve(a, transpose=True)[:, :, :0:-1]  # lam_0 .. lam_{last-1}
+                S, z, U = cs.S[..., :last], cs.z[..., :last], cs.U[..., :last]
+                ldP = cs.dPz.transpose(0, 2, 1) @ lam[:, None]  # Phi_i^T lam_j: (tasks, q, n, last)
+                sec = np.tensordot(ldP, S, ([0, 2, 3], [0, 2, 3]))
+                loc += sec + sec.T
+                M_Phi = Q @ np.tensordot(lam, z, ([0, 2], [0, 2])) @ Q.T
+                M_Gam = Q @ np.tensordot(lam, U, ([0, 2], [0, 2]))
+            # weights on the second derivatives of Phi, Gamma and C
+            o = owner._offsets[cs.index]
+            wC = np.tensordot(W, cs.z, ([0, 2], [0, 2])) @ Q.T  # sum_k w_k x_k^T (outputs x states)
+            wv[o:o + M_Phi.size + M_Gam.size + wC.size] = np.concatenate(
+                [M_Phi.ravel(order="F"), M_Gam.ravel(order="F"), wC.ravel(order="F")])
+            idx = np.array(cs.params)
+            H[np.ix_(idx, idx)] += loc
+        if self.direct:
+            wv[owner._offsets[-2]:] = np.tensordot(W, self.batch.U, ([0, 2], [0, 2])).ravel(order="F")  # D
+        if self.chains or self.direct:
+            H += np.asarray(owner._hessian(self.theta, wv).full())
+        return H
 
 
 def _split(v: np.ndarray, n: int, m: int, r: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -404,47 +520,16 @@ class TaskSensitivity:
     """Washout outputs along one task: ``Y`` (samples x outputs); with derivatives, ``dY``
     (samples x outputs x parameters) and :meth:`contract` for the second derivatives."""
 
-    def __init__(self, N: int, n_out: int, p: int, owner: "WashoutSensitivity", theta: np.ndarray) -> None:
+    def __init__(self, N: int, n_out: int, p: int, owner: "WashoutSensitivity", theta: np.ndarray,
+                 evaluation: _Evaluation | None = None, index: int = 0) -> None:
         self.owner, self.theta = owner, theta
         self.N = N
-        self.Y = np.zeros((N, n_out))
+        self.Y = evaluation.Y[index, :, :N].T.copy() if evaluation is not None else np.zeros((N, n_out))
         self.dY = None
         self.p = p
-        self._chains: list[_ChainState] = []
-        self._direct = None
+        self._evaluation, self._index = evaluation, index
 
     def contract(self, w: np.ndarray) -> np.ndarray:
         """``sum_k sum_o w[k, o] d2Y[k, o] / dtheta^2`` (parameters x parameters) for weights
         ``w`` (samples x outputs)."""
-        H = np.zeros((self.p, self.p))
-        N = self.N
-        wv = np.zeros(self.owner._offsets[-1])
-        nz = np.flatnonzero(np.any(w != 0, axis=1))
-        last = int(nz[-1]) if len(nz) else 0  # no weight after this sample
-        for cs in self._chains:
-            # terms of the output matrix' first derivatives
-            wdC = np.tensordot(w, cs.dC, ([1], [1]))  # (N, q, n)
-            cross = np.tensordot(wdC, cs.S, ([0, 2], [0, 2]))
-            loc = cross + cross.T
-            M_Phi = np.zeros((cs.x.shape[1],) * 2)
-            M_Gam = np.zeros((cs.x.shape[1], cs.U.shape[1]))
-            if N > 1:
-                # adjoint: lam_j = sum_{k>j} (Phi^T)^(k-1-j) C^T w_k, j < N-1 (the recursion backwards)
-                a = w @ cs.C
-                lam = cs.rec.run(a[last::-1], transpose=True)[1:][::-1]  # lam_0 .. lam_{last-1}
-                S, x, U = cs.S[:last], cs.x[:last], cs.U[:last]
-                ldP = np.tensordot(lam, cs.dPhi, ([1], [1]))  # lam_j^T Phi_i: (last, q, n)
-                sec = np.tensordot(ldP, S, ([0, 2], [0, 2]))
-                loc += sec + sec.T
-                M_Phi, M_Gam = lam.T @ x, lam.T @ U
-            # weights on the second derivatives of Phi, Gamma and C
-            o = self.owner._offsets[cs.index]
-            wv[o:o + M_Phi.size + M_Gam.size + cs.C.size] = np.concatenate(
-                [M_Phi.ravel(order="F"), M_Gam.ravel(order="F"), (w.T @ cs.x).ravel(order="F")])
-            idx = np.array(cs.params)
-            H[np.ix_(idx, idx)] += loc
-        if self._direct is not None:
-            wv[self.owner._offsets[-2]:] = (w.T @ self._direct).ravel(order="F")  # feed-through D
-        if self._chains or self._direct is not None:
-            H += np.asarray(self.owner._hessian(self.theta, wv).full())
-        return H
+        return self.owner.contract([self], [w])
