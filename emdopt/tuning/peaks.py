@@ -166,6 +166,9 @@ class _Group:
     row_of: np.ndarray  # row (position in rows) per column
     starts: np.ndarray
     smooth: np.ndarray  # per row
+    direct: np.ndarray = None  # columns of washout outputs
+    leg: np.ndarray = None  # columns of leg lengths
+    onehot: np.ndarray = None  # (columns, signals): column c -> its signal
 
 
 class NumericPeaks:
@@ -211,9 +214,13 @@ class NumericPeaks:
                         cols.append(b)
                         signs.append(sg)
                         row_of.append(k)
-                self.groups.append(_Group(t, d, np.array(rows), np.array(cols), np.array(signs, dtype=float),
+                cols = np.array(cols)
+                onehot = np.zeros((len(cols), self.n_signals))
+                onehot[np.arange(len(cols)), cols] = 1.0
+                self.groups.append(_Group(t, d, np.array(rows), cols, np.array(signs, dtype=float),
                                           np.array(row_of), np.array(starts),
-                                          np.array([self.peaks[n].smooth for n in rows])))
+                                          np.array([self.peaks[n].smooth for n in rows]),
+                                          np.flatnonzero(cols < N_OUT), np.flatnonzero(cols >= N_OUT), onehot))
         self._key: bytes | None = None
         self._order = -1
         self._cost = self._cost_gradient = None  # (the point's results, value / gradient)
@@ -227,17 +234,14 @@ class NumericPeaks:
         order = 2 if order >= 1 else 0  # the Hessian nearly always follows the Jacobian at a point
         known = key == self._key  # the peaks here are known from a values-only call (a trial point)
         res = self.sens.evaluate(theta, self.tasks, order)
-        for r in res:
-            Y = r.Y
-            if self.geometry is None:
-                r.S, r.dS, r.legs = Y, r.dY, None
-            elif not order:
-                r.S = np.concatenate([Y, self.geometry.legs(Y[:, 0], Y[:, 1], Y[:, 2])[0]], axis=1)
+        for t, r in enumerate(res):
+            if known:
+                r.S = self._res[t].S
+            elif self.geometry is None:
+                r.S = r.Y
             else:
-                L, JL, curvature = leg_derivatives(self.geometry, Y[:, 0], Y[:, 1], Y[:, 2])
-                r.S = np.concatenate([Y, L], axis=1)
-                r.dS = np.concatenate([r.dY, np.matmul(JL, r.dY[:, 0:3, :])], axis=1)
-                r.legs = (JL, curvature)
+                Y = r.Y
+                r.S = np.concatenate([Y, self.geometry.legs(Y[:, 0], Y[:, 1], Y[:, 2])[0]], axis=1)
         if known:
             g, pis = self._g, self._pi
         else:
@@ -252,15 +256,41 @@ class NumericPeaks:
         J = np.zeros((len(self.peaks), self.p)) if order else None
         self._pi, self._dV = pis, []
         if order:
+            for r in res:
+                r.dS = None
+                if self.geometry is None:
+                    r.legs = None
+                else:
+                    Y = r.Y
+                    _, JL, curvature = leg_derivatives(self.geometry, Y[:, 0], Y[:, 1], Y[:, 2])
+                    r.legs = (JL, curvature)
             for gr, pi in zip(self.groups, pis):
                 r = res[gr.task]
-                # gradient: sum_k pi_k dV_k = sum_k (D^T pi)_k sign dS_k
-                dV = difference(r.dS[:, gr.cols, :] * gr.signs[None, :, None], gr.diff, self.h)  # (K, cols, p)
-                Jc = np.matmul(pi.T[:, None, :], dV.transpose(1, 0, 2))[:, 0, :]
+                if gr.diff == 0:
+                    # sum_k pi_k dS_k: a leg length's derivative is its pose gradient times the
+                    # pose's derivatives, so the weights are carried to the pose first
+                    Jc = np.empty((len(gr.cols), self.p))
+                    wp = pi * gr.signs
+                    if len(gr.direct):
+                        Jc[gr.direct] = np.einsum("kc,kcp->cp", wp[:, gr.direct], r.dY[:, gr.cols[gr.direct], :])
+                    if len(gr.leg):
+                        A = wp[:, gr.leg, None] * r.legs[0][:, gr.cols[gr.leg] - N_OUT, :]  # (K, legs, 3)
+                        Jc[gr.leg] = np.tensordot(A, r.dY[:, 0:3, :], ([0, 2], [0, 1]))
+                    self._dV.append(None)
+                else:
+                    dV = difference(self._signal_derivatives(r, gr.cols) * gr.signs[None, :, None], gr.diff, self.h)
+                    Jc = np.matmul(pi.T[:, None, :], dV.transpose(1, 0, 2))[:, 0, :]  # (cols, p)
+                    self._dV.append(dV)
                 J[gr.rows] = np.add.reduceat(Jc, gr.starts, axis=0)
-                self._dV.append(dV)
         self._res, self._g, self._J = res, g, J
         self._key, self._order = key, order
+
+    def _signal_derivatives(self, r, cols: np.ndarray) -> np.ndarray:
+        """Derivatives of the signals ``cols`` along a task (samples x signals x parameters)."""
+        out = np.empty((r.N, len(cols), self.p))
+        for i, c in enumerate(cols):
+            out[:, i] = r.dY[:, c, :] if c < N_OUT else np.matmul(r.legs[0][:, c - N_OUT, None, :], r.dY[:, 0:3, :])[:, 0]
+        return out
 
     def values(self, theta: np.ndarray) -> np.ndarray:
         self._evaluate(theta, 0)
@@ -297,31 +327,44 @@ class NumericPeaks:
         weights = [np.zeros((r.N, self.n_signals)) for r in self._res]
         if self.task_cost is not None and sigma:
             H += self.task_cost.hessian(self._res, sigma, weights)
+        pose = [np.zeros((r.N, 3, 3)) if r.legs is not None else None for r in self._res]
         for gr, pi, dV in zip(self.groups, self._pi, self._dV):
             m = mu[gr.rows]
             if not np.any(m):
                 continue
             r = self._res[gr.task]
             # curvature of the log-sum-exp: (sum pi dV dV^T - grad grad^T) / s, row by row
-            c = (m / gr.smooth)[gr.row_of]
-            flat = dV.reshape(-1, self.p)
-            H += flat.T @ (flat * (pi * c).reshape(-1, 1))
+            wc = pi * (m / gr.smooth)[gr.row_of]
+            if dV is None:
+                # dV_k = sign dS_k: directly for washout outputs; through the pose gradient g of a
+                # leg length, dV dV^T = dpose^T g g^T dpose, summed into a pose matrix per sample
+                for c in gr.direct:
+                    d = r.dY[:, gr.cols[c], :]
+                    H += d.T @ (d * wc[:, c, None])
+                if len(gr.leg):
+                    G = r.legs[0][:, gr.cols[gr.leg] - N_OUT, :]  # (K, legs, 3)
+                    pose[gr.task] += np.matmul((G * wc[:, gr.leg, None]).transpose(0, 2, 1), G)
+            else:
+                flat = dV.reshape(-1, self.p)
+                H += flat.T @ (flat * wc.reshape(-1, 1))
             Jr = self._J[gr.rows]
             H -= Jr.T @ (Jr * (m / gr.smooth)[:, None])
             # weights on the signals' own second derivatives, through the difference's transpose
             w = difference_adjoint(pi, gr.diff, self.h, r.N) * (gr.signs * m[gr.row_of])
-            np.add.at(weights[gr.task].T, gr.cols, w.T)
-        for r, w in zip(self._res, weights):
+            weights[gr.task] += w @ gr.onehot
+        wYs = []
+        for r, w, M in zip(self._res, weights, pose):
             wY = w[:, :N_OUT].copy()
             if r.legs is not None:
                 JL, curvature = r.legs
                 wL = w[:, N_OUT:]
                 wY[:, 0:3] += np.matmul(wL[:, None, :], JL)[:, 0, :]
-                M = curvature.weighted(wL)  # (N, 3, 3)
+                M = M + curvature.weighted(wL)  # (N, 3, 3)
                 dYp = r.dY[:, 0:3, :]
                 H += np.tensordot(dYp, np.matmul(M, dYp), ([0, 1], [0, 1]))
-            if np.any(wY):
-                H += r.contract(wY)
+            wYs.append(wY if np.any(wY) else None)
+        if any(w is not None for w in wYs):
+            H += self.sens.contract(self._res, wYs)
         return H
 
 
