@@ -54,6 +54,16 @@ it has no knee."""
 MAX_ROUNDS = 5
 """Solves per point at most (the first and the re-solves with a tightened margin)."""
 
+WARM_START = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-4,
+              "ipopt.warm_start_bound_push": 1e-6, "ipopt.warm_start_bound_frac": 1e-6,
+              "ipopt.warm_start_slack_bound_push": 1e-6, "ipopt.warm_start_slack_bound_frac": 1e-6,
+              "ipopt.warm_start_mult_bound_push": 1e-6}
+"""IPOPT options of a solve started from a neighbour's optimum with its multipliers (primal and
+dual warm start; a small initial barrier, since the start is already close to a solution). On
+the default 20-point margin front they cut the warm solves' iterations about five-fold (63
+instead of 341 along one pass) for the same optima within 1e-7 of the cost. A warm solve that does not
+converge to a feasible set is repeated with the tuner's own options from the same start."""
+
 
 @dataclass
 class FrontPoint:
@@ -78,6 +88,8 @@ class FrontPoint:
     start: str = ""
     margin_slope: float | None = None
     x: np.ndarray | None = field(default=None, repr=False)
+    multipliers: tuple | None = field(default=None, repr=False)
+    """IPOPT's multipliers ``(lam_x, lam_g)`` at ``x``: the next point's warm start."""
 
 
 @dataclass
@@ -151,7 +163,7 @@ class Front:
                 "knee": None if self.knee is None else {"index": self.knee, self.column: self.points[self.knee].value,
                                                         "cost": self.points[self.knee].cost},
                 "build_time_s": self.build_time_s, "solve_time_s": self.solve_time_s, "iterations": self.iterations,
-                "points": [{k: v for k, v in vars(p).items() if k != "x"} for p in self.points],
+                "points": [{k: v for k, v in vars(p).items() if k not in ("x", "multipliers")} for p in self.points],
                 "published": [vars(b) for b in self.published]}
 
 
@@ -269,14 +281,24 @@ def pareto_front(config: TuningConfig, modes: Sequence[tuple[Eigenmode, float]],
             problems[value] = (problem, plat, hist, margin)
         return problems[value]
 
-    def solve(value: float, starts) -> FrontPoint:
+    warm_solvers: dict[int, _WarmSolver] = {}
+
+    def solve(value: float, starts, known: FrontPoint | None = None) -> FrontPoint:
         problem, plat, hist, margin = problem_at(value)
-        return _solve_point(problem, config, modes, plat, hist, value, margin, starts)
+
+        def warm_solver() -> _WarmSolver:
+            if id(problem) not in warm_solvers:
+                warm_solvers[id(problem)] = _WarmSolver(problem)
+            return warm_solvers[id(problem)]
+
+        return _solve_point(problem, config, modes, plat, hist, value, margin, starts, warm_solver, known)
 
     def report(p: FrontPoint, what: str) -> None:
         say(f"{MEASURES[vary][0]} {p.value:.4g} {MEASURES[vary][1]} ({what}): "
             + (f"cost {p.cost:.5g}, {p.iterations} iterations ({p.solves} solve{'s' * (p.solves != 1)}, "
-               f"{p.solve_time_s:.2f} s)" if p.feasible else f"no feasible set ({p.status})"))
+               f"{p.solve_time_s:.2f} s)" if p.feasible else
+               f"{p.status} ({p.iterations} iterations)" if p.status == SAME_AS_OTHER_PASS
+               else f"no feasible set ({p.status})"))
 
     cold = lambda: start_points(config, baselines)
     # First pass towards the larger feasible set (less margin, a larger platform, a gentler task):
@@ -285,25 +307,61 @@ def pareto_front(config: TuningConfig, modes: Sequence[tuple[Eigenmode, float]],
     # from its neighbour again, and keeps the better optimum of the two passes at every point.
     order = values[::-1] if vary in ("margin", "task-weight") else list(values)
     best: dict[float, FrontPoint] = {}
-    x_prev = None
+    x_prev = lam_prev = None
     for value in order:
-        p = solve(value, [("previous point", x_prev)] if warm and x_prev is not None else cold())
+        p = solve(value, [("previous point", x_prev, lam_prev)] if warm and x_prev is not None else cold())
         report(p, "first pass" if warm else "tuner's starts")
         best[value] = p
-        x_prev = p.x if p.x is not None else x_prev
+        if p.x is not None:
+            x_prev, lam_prev = p.x, p.multipliers
     if warm and len(order) > 1:
-        x_prev = None
+        x_prev = lam_prev = None
         for value in order[::-1]:
-            p = solve(value, [("next point", x_prev)] if x_prev is not None else cold())
+            p = solve(value, [("next point", x_prev, lam_prev)] if x_prev is not None else cold(), best[value])
             report(p, "second pass")
             best[value] = _better(best[value], p)
-            x_prev = best[value].x if best[value].x is not None else x_prev
+            if best[value].x is not None:
+                x_prev, lam_prev = best[value].x, best[value].multipliers
     out = [best[v] for v in order]
     out.sort(key=lambda p: p.value)
     published = [_published(name, w, vary, config, modes, platform, histories) for name, w in baselines.items()]
     return Front(vary, out, published, knee(out), warm, platform.name, [h.name for h in histories], config.name,
                  config.margin_m, build,
                  "ratio EMD cost [-]" if config.cost == "ratio" else "perceived tuning cost [thr^2]")
+
+
+class _WarmSolver:
+    """IPOPT on a tuning problem's own functions (values and exact derivatives, the same callbacks
+    as :meth:`TuningProblem.solve`) with the :data:`WARM_START` options, started from a point and
+    its multipliers."""
+
+    def __init__(self, problem: TuningProblem) -> None:
+        import casadi as ca
+
+        fn = problem.solver.get_function
+        X, P0 = ca.MX.sym("x", problem.n_variables), ca.MX(0, 1)
+        opts = dict(problem.settings.ipopt_options())
+        opts.update(WARM_START)
+        opts.update({"grad_f": fn("nlp_grad_f"), "jac_g": fn("nlp_jac_g"), "hess_lag": fn("nlp_hess_l")})
+        self.problem = problem
+        self.solver = ca.nlpsol("front_warm", "ipopt", {"x": X, "f": fn("nlp_f")(X, P0), "g": fn("nlp_g")(X, P0)},
+                                opts)
+
+    def solve(self, x0, multipliers, label: str, margin_m: float, tilt_scale: float):
+        """``(x, StartRecord)`` as :meth:`TuningProblem.solve` gives them."""
+        from .tuning.tune import StartRecord
+
+        p = self.problem
+        t0 = time.perf_counter()
+        x0 = np.clip(np.asarray(x0, dtype=float), p.lbx, p.ubx)
+        sol = self.solver(x0=x0, lam_x0=multipliers[0], lam_g0=multipliers[1], lbx=p.lbx, ubx=p.ubx, lbg=p.lbg,
+                          ubg=p.upper_bounds(margin_m, tilt_scale))
+        st = self.solver.stats()
+        x = np.array(sol["x"]).ravel()
+        rec = StartRecord(label, st.get("return_status", "unknown"), int(st.get("iter_count", -1)), p.cost(x),
+                          time.perf_counter() - t0, p.violation(x, margin_m, tilt_scale), float(sol["f"]),
+                          np.array(sol["lam_x"]).ravel(), np.array(sol["lam_g"]).ravel())
+        return x, rec
 
 
 def _better(a: FrontPoint, b: FrontPoint) -> FrontPoint:
@@ -313,27 +371,53 @@ def _better(a: FrontPoint, b: FrontPoint) -> FrontPoint:
                    solve_time_s=a.solve_time_s + b.solve_time_s)
 
 
+SAME_AS_OTHER_PASS = "the optimum of the other pass"
+
+SAME_OPTIMUM = 1e-6
+"""Two solutions of one point whose parameters all agree within this fraction of their bound
+ranges are the same optimum (IPOPT stops within its tolerance 1e-6 of it): the second pass does
+not verify such a solution again by the plain simulator, and keeps the first."""
+
+
 def _solve_point(problem: TuningProblem, config, modes, platform, histories, value: float, margin: float,
-                 starts) -> FrontPoint:
+                 starts, warm: Callable[[], _WarmSolver] | None = None, known: FrontPoint | None = None) -> FrontPoint:
+    """Solve one point from ``starts`` (label, x0) or (label, x0, multipliers): a start with
+    multipliers runs warm (:class:`_WarmSolver`, from ``warm()``), and again with the tuner's
+    options if that does not converge to a feasible set. A first solve that ends at the optimum
+    of ``known`` (the same point from the other pass, :data:`SAME_OPTIMUM`) returns at once, not
+    feasible, so that :func:`_better` keeps ``known``."""
     nlp_margin, tilt_scale = margin, 1.0
     point = FrontPoint(value, None, False, "not solved", nlp_margin_m=margin)
-    for _ in range(MAX_ROUNDS):
+    ok = lambda rec: rec.status in CONVERGED and rec.max_violation < 1e-6
+    for round_ in range(MAX_ROUNDS):
         best = None
-        for label, x0 in starts:
-            x, rec = problem.solve(x0, label, margin_m=nlp_margin, tilt_scale=tilt_scale)
-            point.iterations += rec.iterations
-            point.solves += 1
-            point.solve_time_s += rec.solve_time_s
-            point.status = rec.status
-            if rec.status in CONVERGED and rec.max_violation < 1e-6 and (best is None or rec.cost < best[1].cost):
+        for label, x0, *lam in starts:
+            runs = []
+            if lam and lam[0] is not None and warm is not None:
+                runs.append(lambda: warm().solve(x0, lam[0], label, nlp_margin, tilt_scale))
+            runs.append(lambda: problem.solve(x0, label, margin_m=nlp_margin, tilt_scale=tilt_scale))
+            for run in runs:
+                x, rec = run()
+                point.iterations += rec.iterations
+                point.solves += 1
+                point.solve_time_s += rec.solve_time_s
+                point.status = rec.status
+                if ok(rec):
+                    break
+            if ok(rec) and (best is None or rec.cost < best[1].cost):
                 best = (x, rec, label)
         if best is None:
             return point
         x, rec, label = best
+        if (known is not None and known.feasible and known.x is not None and round_ == 0
+                and np.all(np.abs(x - known.x) <= SAME_OPTIMUM * (problem.ubx - problem.lbx))):
+            point.status = SAME_AS_OTHER_PASS
+            return point
         washout = Washout("front", config.structure, problem.params(x), config.tilt_rate_limit)
         usage, limited, motions = simulate_tasks(washout, platform, histories, margin,
                                                  check_rates=config.check_rates)
         point.x, point.params, point.status, point.nlp_margin_m = x, dict(washout.params), rec.status, nlp_margin
+        point.multipliers = (rec.lam_x, rec.lam_g)
         point.start = point.start or label
         point.cost = tuning_cost(washout, config, modes, motions)
         sens = getattr(problem, "sensitivities", None)
@@ -354,7 +438,7 @@ def _solve_point(problem: TuningProblem, config, modes, platform, histories, val
             tilt_scale *= 0.97
         if nlp_margin >= room(platform):
             break
-        starts = [("previous round", x)]
+        starts = [("previous round", x, point.multipliers)]
     point.status = f"{point.status}; still outside a limit in the plain simulator"
     point.cost = None
     return point
