@@ -2,7 +2,9 @@
 excitation) solved warm, each point from its neighbour's optimum (a pass from each end, the ends
 from the tuner's starts, the better optimum kept), against the baseline in the same run: every point solved cold from the tuner's own starts (the published sets and a spread
 start) keeping the best. Wall time, IPOPT solves and iterations, time in IPOPT, and the largest
-cost difference between the two fronts.
+cost difference between the two fronts; and the warm front's wall time against one whole tune
+of the same problem in the same process (:func:`emdopt.tuning.tune.tune`, median of three; target:
+the front under 5 times one tune).
 
     python benchmarks/bench_pareto.py [--points 20] [--json]
 """
@@ -19,7 +21,7 @@ from emdopt.config import get_platform, get_task, get_tuning, get_vehicle, get_w
 from emdopt.emd import eigenmodes, select_mode
 from emdopt.pareto import default_range, pareto_front
 from emdopt.tasks import run_task
-from emdopt.tuning.tune import SolverSettings
+from emdopt.tuning.tune import SolverSettings, tune
 from emdopt.vehicle import build_model
 
 
@@ -36,6 +38,12 @@ def main() -> None:
                  for t in config.tasks]
     baselines = {n: get_washout(n) for n in config.baselines}
     values = np.linspace(*default_range("margin", platform), args.points)
+    tunes = []
+    for _ in range(3):
+        t0 = time.perf_counter()
+        tune(config, [(mode, 1.0)], platform, histories, baselines, SolverSettings(**config.solver))
+        tunes.append(time.perf_counter() - t0)
+    t_tune = float(np.median(tunes))
     fronts = {}
     for label, warm in (("cold (tuner's starts)", False), ("warm (neighbours)", True)):
         t0 = time.perf_counter()
@@ -59,8 +67,11 @@ def main() -> None:
     print(f"largest relative cost difference warm vs cold: {diff:.2e}; knee: cold "
           f"{'-' if cold.knee is None else f'{1000 * cold.points[cold.knee].value:.0f} mm'}, warm "
           f"{'-' if warm.knee is None else f'{1000 * warm.points[warm.knee].value:.0f} mm'}")
+    print(f"one whole tune of the same problem: {t_tune:.2f} s (median of 3); warm front / tune: "
+          f"{t_warm / t_tune:.1f}x (target: under 5x: {'met' if t_warm < 5 * t_tune else 'NOT met'})")
     if args.json:
-        print(json.dumps({"runs": out, "max_rel_cost_difference": diff}))
+        print(json.dumps({"runs": out, "max_rel_cost_difference": diff, "tune_s": t_tune,
+                          "warm_over_tune": t_warm / t_tune}))
 
 
 if __name__ == "__main__":
