@@ -31,6 +31,7 @@ from ..errors import InfeasibleError, SolverError
 from ..perception import PerceptionModel, task_perceived_error
 from ..platform import room_m
 from ..tasks import TaskHistory
+from .sensitivity import SharedEvaluation
 from .tune import (_CONVERGED, SolverSettings, StartRecord, TuningConfig, TuningProblem, _check_margin,
                    _explain_failure, _perception, _shortfall, emd_cost, least_motion, perceived_modal_cost,
                    simulate_tasks, start_points, tuning_cost)
@@ -111,6 +112,13 @@ class EnvelopeProblem:
         self.problems = [TuningProblem(config, c.modes, platform, [c.histories[i] for i in act], self.settings,
                                        perception=perception, cost_histories=c.histories)
                          for c, act in zip(self.cases, active)]
+        if not self.schedule and len(self.problems) > 1:
+            # one set for every trim: the trims' washout sensitivities are evaluated at the same
+            # points, so all their tasks run in the same recursions
+            numeric = [p.numeric for p in self.problems if getattr(p, "numeric", None) is not None]
+            if len(numeric) > 1:
+                base = self.problems[0]
+                SharedEvaluation([(num.sens, num.tasks) for num in numeric], (base.lbx + base.ubx) / 2)
         self.free = config.free
         n, T = len(self.free), len(self.cases)
         self.n = n

@@ -81,6 +81,11 @@ def describe(structure, platform, samples: Sequence[int], check_rates: bool, til
     return peaks
 
 
+def _pose_rows(r) -> np.ndarray:
+    """The pose's (x, z, theta) derivatives along a task as parameters x (3 samples): time last."""
+    return r.dYt[:, 0:3, :].reshape(r.dYt.shape[0], -1)
+
+
 def difference(v: np.ndarray, order: int, h: float) -> np.ndarray:
     """Finite difference along the first axis (order 0, 1 or 2), divided by ``h^order``."""
     if order == 0:
@@ -271,11 +276,11 @@ class NumericPeaks:
                     # pose's derivatives, so the weights are carried to the pose first
                     Jc = np.empty((len(gr.cols), self.p))
                     wp = pi * gr.signs
-                    if len(gr.direct):
-                        Jc[gr.direct] = np.einsum("kc,kcp->cp", wp[:, gr.direct], r.dY[:, gr.cols[gr.direct], :])
+                    for c in gr.direct:
+                        Jc[c] = r.dYt[:, gr.cols[c], :] @ wp[:, c]
                     if len(gr.leg):
                         A = wp[:, gr.leg, None] * r.legs[0][:, gr.cols[gr.leg] - N_OUT, :]  # (K, legs, 3)
-                        Jc[gr.leg] = np.tensordot(A, r.dY[:, 0:3, :], ([0, 2], [0, 1]))
+                        Jc[gr.leg] = A.transpose(1, 2, 0).reshape(len(gr.leg), -1) @ _pose_rows(r).T
                     self._dV.append(None)
                 else:
                     dV = difference(self._signal_derivatives(r, gr.cols) * gr.signs[None, :, None], gr.diff, self.h)
@@ -339,8 +344,8 @@ class NumericPeaks:
                 # dV_k = sign dS_k: directly for washout outputs; through the pose gradient g of a
                 # leg length, dV dV^T = dpose^T g g^T dpose, summed into a pose matrix per sample
                 for c in gr.direct:
-                    d = r.dY[:, gr.cols[c], :]
-                    H += d.T @ (d * wc[:, c, None])
+                    d = r.dYt[:, gr.cols[c], :]
+                    H += (d * wc[:, c]) @ d.T
                 if len(gr.leg):
                     G = r.legs[0][:, gr.cols[gr.leg] - N_OUT, :]  # (K, legs, 3)
                     pose[gr.task] += np.matmul((G * wc[:, gr.leg, None]).transpose(0, 2, 1), G)
@@ -360,8 +365,12 @@ class NumericPeaks:
                 wL = w[:, N_OUT:]
                 wY[:, 0:3] += np.matmul(wL[:, None, :], JL)[:, 0, :]
                 M = M + curvature.weighted(wL)  # (N, 3, 3)
-                dYp = r.dY[:, 0:3, :]
-                H += np.tensordot(dYp, np.matmul(M, dYp), ([0, 1], [0, 1]))
+                # sum_k dpose_k^T M_k dpose_k, the pose derivatives time last (parameters x 3 x N)
+                P = r.dYt[:, 0:3, :]
+                MP = np.empty(P.shape)
+                for i in range(3):
+                    MP[:, i] = P[:, 0] * M[:, i, 0] + P[:, 1] * M[:, i, 1] + P[:, 2] * M[:, i, 2]
+                H += _pose_rows(r) @ MP.reshape(self.p, -1).T
             wYs.append(wY if np.any(wY) else None)
         if any(w is not None for w in wYs):
             H += self.sens.contract(self._res, wYs)

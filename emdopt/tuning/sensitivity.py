@@ -331,6 +331,7 @@ class WashoutSensitivity:
         self._mats = ca.Function("washout_matrix_derivatives", [P], [flat(exprs)])
         self._states = None  # the last point's states (reused when its derivatives follow)
         self._batch: TaskBatch | None = None  # the last task list, stacked
+        self._group: SharedEvaluation | None = None
 
     def matrices(self, theta: Sequence[float]) -> list[tuple[list[int], list[int], np.ndarray, np.ndarray]]:
         """Each chain's states, inputs and zero-order-hold matrices ``Phi, Gamma`` at ``theta``."""
@@ -385,8 +386,16 @@ class WashoutSensitivity:
     def evaluate(self, theta: np.ndarray, tasks: Sequence[TaskInput], order: int = 2) -> list["TaskSensitivity"]:
         """Outputs along each task (order 0), with gradients (order 1) and the means to contract
         their second derivatives (order 2, :meth:`contract`). Every task runs in the same
-        recursions (:class:`TaskBatch`)."""
+        recursions (:class:`TaskBatch`); with a :class:`SharedEvaluation`, every task of its
+        members."""
         theta = np.asarray(theta, dtype=float).ravel()
+        if self._group is not None:
+            out = self._group.evaluate(self, theta, tasks, order)
+            if out is not None:
+                return out
+        return self._evaluate(theta, tasks, order)
+
+    def _evaluate(self, theta: np.ndarray, tasks: Sequence[TaskInput], order: int) -> list["TaskSensitivity"]:
         batch = self._stacked(tasks)
         mats = self._unpack(theta, order)
         key = (theta.tobytes(), tuple(id(t) for t in tasks))
@@ -401,7 +410,7 @@ class WashoutSensitivity:
         if not order:
             return results
         nT, N = len(batch.tasks), batch.N
-        dY = np.zeros((nT, N, self.n_out, self.p))
+        dY = np.zeros((nT, self.p, self.n_out, N))  # time last: each parameter's block is contiguous
         for c, (chain, (rec, Cz, z, Uc)) in enumerate(zip(self.chains, chains)):
             q = len(chain.params)
             if not q:
@@ -412,18 +421,17 @@ class WashoutSensitivity:
             dPz, dGz, dCz = Q.T @ dPhi @ Q, Q.T @ dGam, dC @ Q  # (q, n, n), (q, n, m), (q, r, n)
             # forcing of the first-order sensitivities, tasks x q x n x samples, then the states
             S = rec.solve(dPz @ z[:, None] + dGz @ Uc[:, None])
-            d = dCz @ z[:, None] + Cz @ S  # tasks x q x outputs x samples
-            dY[:, :, :, chain.params] += d.transpose(0, 3, 2, 1)
+            dY[:, chain.params] += dCz @ z[:, None] + Cz @ S  # tasks x q x outputs x samples
             if order >= 2:
                 ev.chains.append(_ChainState(c, chain.params, rec, Cz, dPz, dCz, z, S, Uc))
         if self._D_params:
             JD = mats[2 * len(self.chains) + 1]
             for i, gi in enumerate(self._D_params):
-                dY[:, :, :, gi] += (JD[:, i].reshape(self.n_inputs, self.n_out).T @ batch.U).transpose(0, 2, 1)
+                dY[:, gi] += JD[:, i].reshape(self.n_inputs, self.n_out).T @ batch.U
             if order >= 2:
                 ev.direct = True
         for t, res in enumerate(results):
-            res.dY = dY[t, :res.N]
+            res.dYt = dY[t, :, :, :res.N]
         return results
 
     def contract(self, results: Sequence["TaskSensitivity"], weights: Sequence[np.ndarray | None]) -> np.ndarray:
@@ -433,13 +441,59 @@ class WashoutSensitivity:
         if not results:
             return np.zeros((self.p, self.p))
         ev = results[0]._evaluation
-        W = np.zeros((len(ev.batch.tasks), self.n_out, ev.batch.N))
+        # only the tasks of these results (of a shared evaluation: one member's)
+        lo, hi = min(r._index for r in results), max(r._index for r in results) + 1
+        W = np.zeros((hi - lo, self.n_out, max(ev.batch.lengths[lo:hi])))
         for r, w in zip(results, weights):
             if r._evaluation is not ev:
                 raise ValueError("contract: the results come from different evaluations")
             if w is not None:
-                W[r._index, :, :r.N] = np.asarray(w, dtype=float).T
-        return ev.contract(W)
+                W[r._index - lo, :, :r.N] = np.asarray(w, dtype=float).T
+        return ev.contract(W, lo)
+
+
+class SharedEvaluation:
+    """Washout sensitivities of several problems that are always evaluated at the same point (the
+    trims of a robust envelope problem: one set for all): the first member's request at a point
+    evaluates the tasks of every member in one batch, and the others take their share.
+
+    Parameters
+    ----------
+    members : sequence of (WashoutSensitivity, sequence of TaskInput)
+        Each member with the tasks it evaluates. Members whose matrices differ from the first's
+        (another structure, step or bound box) keep evaluating on their own.
+    probe : ndarray
+        A parameter point at which the members' matrices are compared.
+    """
+
+    def __init__(self, members: Sequence[tuple[WashoutSensitivity, Sequence[TaskInput]]], probe: np.ndarray) -> None:
+        probe = np.asarray(probe, dtype=float).ravel()
+        lead = members[0][0]
+        ref = np.asarray(lead._mats(probe).full())
+        self.leader, self.tasks, self._ranges = lead, [], {}
+        for sens, tasks in members:
+            if (sens.p != lead.p or sens.n_out != lead.n_out or sens._sizes != lead._sizes
+                    or [(c.states, c.inputs, c.params) for c in sens.chains]
+                    != [(c.states, c.inputs, c.params) for c in lead.chains]
+                    or not np.array_equal(np.asarray(sens._mats(probe).full()), ref)):
+                continue
+            tasks = tuple(tasks)
+            self._ranges[id(sens)] = (len(self.tasks), len(self.tasks) + len(tasks), tasks)
+            self.tasks += tasks
+            sens._group = self
+        self._last = None  # (point, order, results)
+
+    def evaluate(self, member: WashoutSensitivity, theta: np.ndarray, tasks: Sequence[TaskInput],
+                 order: int) -> list["TaskSensitivity"] | None:
+        """The member's results at ``theta`` (None for tasks it was not registered with)."""
+        lo, hi, own = self._ranges[id(member)]
+        if len(tasks) != len(own) or any(a is not b for a, b in zip(tasks, own)):
+            return None
+        key = theta.tobytes()
+        last = self._last
+        if last is None or last[0] != key or last[1] < order:
+            last = self._last = (key, order, self.leader._evaluate(theta, self.tasks, order))
+        return last[2][lo:hi]
 
 
 @dataclass
@@ -464,9 +518,11 @@ class _Evaluation:
         self.chains: list[_ChainState] = []
         self.direct = False
 
-    def contract(self, W: np.ndarray) -> np.ndarray:
-        """The contraction for weights ``W`` (tasks x outputs x samples, zero past each task's end)."""
+    def contract(self, W: np.ndarray, lo: int = 0) -> np.ndarray:
+        """The contraction for weights ``W`` (tasks x outputs x samples, zero past each task's
+        end) on the tasks ``lo ..`` of the batch."""
         owner = self.owner
+        hi, N = lo + W.shape[0], W.shape[2]
         H = np.zeros((owner.p, owner.p))
         wv = np.zeros(owner._offsets[-1])
         nz = np.flatnonzero(np.any(W != 0, axis=(0, 1)))
@@ -474,9 +530,10 @@ class _Evaluation:
         for cs in self.chains:
             Q = cs.rec.Q
             n = Q.shape[0]
+            Sa, za, Ua = cs.S[lo:hi, ..., :N], cs.z[lo:hi, :, :N], cs.U[lo:hi, :, :N]
             # terms of the output matrix' first derivatives: sum_k w_k^T C_i S_l,k
             wdC = cs.dCz.transpose(0, 2, 1) @ W[:, None]  # (tasks, q, n, N)
-            cross = np.tensordot(wdC, cs.S, ([0, 2, 3], [0, 2, 3]))
+            cross = np.tensordot(wdC, Sa, ([0, 2, 3], [0, 2, 3]))
             loc = cross + cross.T
             M_Phi = np.zeros((n, n))
             M_Gam = np.zeros((n, cs.U.shape[1]))
@@ -484,7 +541,7 @@ class _Evaluation:
                 # adjoint: lam_j = sum_{k>j} (Phi^T)^(k-1-j) C^T w_k, j < last (the recursion backwards)
                 a = cs.Cz.T @ W[:, :, last::-1]  # (tasks, n, last + 1), Schur coordinates, reversed
                 lam = cs.rec.solve(a, transpose=True)[:, :, :0:-1]  # lam_0 .. lam_{last-1}
-                S, z, U = cs.S[..., :last], cs.z[..., :last], cs.U[..., :last]
+                S, z, U = Sa[..., :last], za[..., :last], Ua[..., :last]
                 ldP = cs.dPz.transpose(0, 2, 1) @ lam[:, None]  # Phi_i^T lam_j: (tasks, q, n, last)
                 sec = np.tensordot(ldP, S, ([0, 2, 3], [0, 2, 3]))
                 loc += sec + sec.T
@@ -492,13 +549,13 @@ class _Evaluation:
                 M_Gam = Q @ np.tensordot(lam, U, ([0, 2], [0, 2]))
             # weights on the second derivatives of Phi, Gamma and C
             o = owner._offsets[cs.index]
-            wC = np.tensordot(W, cs.z, ([0, 2], [0, 2])) @ Q.T  # sum_k w_k x_k^T (outputs x states)
+            wC = np.tensordot(W, za, ([0, 2], [0, 2])) @ Q.T  # sum_k w_k x_k^T (outputs x states)
             wv[o:o + M_Phi.size + M_Gam.size + wC.size] = np.concatenate(
                 [M_Phi.ravel(order="F"), M_Gam.ravel(order="F"), wC.ravel(order="F")])
             idx = np.array(cs.params)
             H[np.ix_(idx, idx)] += loc
         if self.direct:
-            wv[owner._offsets[-2]:] = np.tensordot(W, self.batch.U, ([0, 2], [0, 2])).ravel(order="F")  # D
+            wv[owner._offsets[-2]:] = np.tensordot(W, self.batch.U[lo:hi, :, :N], ([0, 2], [0, 2])).ravel(order="F")
         if self.chains or self.direct:
             H += np.asarray(owner._hessian(self.theta, wv).full())
         return H
@@ -518,16 +575,21 @@ def _split(v: np.ndarray, n: int, m: int, r: int) -> tuple[np.ndarray, np.ndarra
 
 class TaskSensitivity:
     """Washout outputs along one task: ``Y`` (samples x outputs); with derivatives, ``dY``
-    (samples x outputs x parameters) and :meth:`contract` for the second derivatives."""
+    (samples x outputs x parameters, a view of ``dYt``: parameters x outputs x samples) and
+    :meth:`contract` for the second derivatives."""
 
     def __init__(self, N: int, n_out: int, p: int, owner: "WashoutSensitivity", theta: np.ndarray,
                  evaluation: _Evaluation | None = None, index: int = 0) -> None:
         self.owner, self.theta = owner, theta
         self.N = N
         self.Y = evaluation.Y[index, :, :N].T.copy() if evaluation is not None else np.zeros((N, n_out))
-        self.dY = None
+        self.dYt = None
         self.p = p
         self._evaluation, self._index = evaluation, index
+
+    @property
+    def dY(self) -> np.ndarray | None:
+        return None if self.dYt is None else self.dYt.transpose(2, 1, 0)
 
     def contract(self, w: np.ndarray) -> np.ndarray:
         """``sum_k sum_o w[k, o] d2Y[k, o] / dtheta^2`` (parameters x parameters) for weights
