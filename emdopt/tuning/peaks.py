@@ -377,6 +377,21 @@ class NumericPeaks:
         return H
 
 
+_FILTERS: dict = {}
+
+
+def _filter(perception, channel: str, step: float, hold: str):
+    """``perception.filter(channel, step, hold)``, built once per perception model (the same
+    object), channel, step and hold: the tuner's next round and the trims of an envelope reuse it."""
+    key = (id(perception), channel, float(step), hold)
+    hit = _FILTERS.get(key)
+    if hit is None or hit[0] is not perception:
+        if len(_FILTERS) >= 48:
+            _FILTERS.clear()
+        hit = _FILTERS[key] = (perception, perception.filter(channel, step, hold))
+    return hit[1]
+
+
 class PerceivedTaskCost:
     """Mean square perceived error along tasks, with exact derivatives from the washout's.
 
@@ -405,7 +420,7 @@ class PerceivedTaskCost:
         from ..perception import CHANNELS, DEFAULT_HOLD
 
         self.channels = CHANNELS
-        self.filters = [perception.filter(c, step, hold or DEFAULT_HOLD) for c in CHANNELS]
+        self.filters = [_filter(perception, c, step, hold or DEFAULT_HOLD) for c in CHANNELS]
         self.thresholds = np.array([perception.threshold(c) for c in CHANNELS])
         self.cols = [SIGNALS.index(f"{c}_s") for c in CHANNELS]
         self.tasks = list(tasks)

@@ -254,6 +254,40 @@ _DELAY = np.array([0.0, 1.0])
 _ONE = np.array([1.0])
 
 
+_BUILT: dict = {}
+"""What :class:`WashoutSensitivity` builds (CasADi functions, chains), by its inputs: a problem
+rebuilt with the same washout (the tuner's next round of task exchange, the trims of an envelope)
+reuses them. The last :data:`_BUILT_MAX` are kept."""
+
+_BUILT_MAX = 8
+
+_BUILT_FIELDS = ("n_out", "p", "n_states", "n_inputs", "chains", "_D_params", "_hessian", "_offsets", "_sizes0",
+                 "_sizes", "_shapes", "_values", "_mats")
+
+
+def _construction_key(structure, params: Mapping[str, Any], P: ca.SX, step: float, outputs, bounds):
+    """A key of what :class:`WashoutSensitivity` builds from its inputs (None: not cached). The
+    parameters enter as numbers and as the names of the symbols of ``P`` they are."""
+    names = [str(P[i]) for i in range(int(P.numel()))]
+    if len(set(names)) != len(names):
+        return None
+    entries = []
+    for k in sorted(params):
+        v = params[k]
+        if isinstance(v, (ca.SX, ca.MX)):
+            if v.numel() != 1 or not v.is_symbolic() or str(v) not in names:
+                return None
+            entries.append((k, "P", names.index(str(v))))
+        else:
+            entries.append((k, float(v)))
+    box = None if bounds is None else (tuple(map(float, bounds[0])), tuple(map(float, bounds[1])))
+    try:
+        hash(structure)
+    except TypeError:
+        return None
+    return (structure, tuple(entries), len(names), float(step), tuple(outputs), box)
+
+
 class TaskBatch:
     """Tasks stacked for one evaluation: their inputs ``U`` (tasks x inputs x samples, time last),
     each zero-padded to the longest. The recursions are causal and start at rest, so the samples
@@ -292,6 +326,22 @@ class WashoutSensitivity:
 
     def __init__(self, structure: WashoutStructure, params: Mapping[str, Any], P: ca.SX, step: float,
                  outputs: Sequence[str], bounds: tuple[Sequence[float], Sequence[float]] | None = None) -> None:
+        key = _construction_key(structure, params, P, step, outputs, bounds)
+        built = _BUILT.get(key) if key is not None else None
+        if built is None:
+            self._build(structure, params, P, step, outputs, bounds)
+            if key is not None:
+                _BUILT[key] = {k: getattr(self, k) for k in _BUILT_FIELDS}
+                while len(_BUILT) > _BUILT_MAX:
+                    _BUILT.pop(next(iter(_BUILT)))
+        else:
+            # the same washout, parameters, step, outputs and box: the same CasADi functions
+            self.__dict__.update(built)
+        self._states = None  # the last point's states (reused when its derivatives follow)
+        self._batch: TaskBatch | None = None  # the last task list, stacked
+        self._group: SharedEvaluation | None = None
+
+    def _build(self, structure, params, P, step, outputs, bounds) -> None:
         ss = state_space(structure, params)
         rows = [OUTPUTS.index(nm) for nm in outputs]
         self.n_out = len(rows)
@@ -329,9 +379,6 @@ class WashoutSensitivity:
         flat = lambda es: ca.vertcat(*[ca.vec(e) for e in es]) if es else ca.SX(0, 1)
         self._values = ca.Function("washout_matrices", [P], [flat(values)])
         self._mats = ca.Function("washout_matrix_derivatives", [P], [flat(exprs)])
-        self._states = None  # the last point's states (reused when its derivatives follow)
-        self._batch: TaskBatch | None = None  # the last task list, stacked
-        self._group: SharedEvaluation | None = None
 
     def matrices(self, theta: Sequence[float]) -> list[tuple[list[int], list[int], np.ndarray, np.ndarray]]:
         """Each chain's states, inputs and zero-order-hold matrices ``Phi, Gamma`` at ``theta``."""
