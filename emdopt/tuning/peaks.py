@@ -440,7 +440,29 @@ class PerceivedTaskCost:
         ref = np.stack([F.apply(padded[:, :, k]) for k, F in enumerate(self.filters)], axis=2)
         self.reference = [ref[:n, t] for t, n in enumerate(self.lengths)]
         self._reference = ref
+        self._key = ("perceived", tuple(id(F) for F in self.filters), tuple(self.cols))
         self._memo = None  # (the results, their errors, filtered derivatives): one point's work
+
+    def _filtered(self, res, k: int | None) -> np.ndarray:
+        """The filters applied to this cost's tasks (samples x tasks x ...): their outputs (``k``
+        None: x 3) or the derivatives of channel ``k``'s output (x parameters). Each batch of
+        the evaluation is filtered whole, and kept with it, so that the trims of a robust envelope
+        problem (one shared evaluation) filter all their tasks at once."""
+        out = None
+        for i, t in enumerate(self.tasks):
+            r = res[t]
+            ev = r._evaluation
+            store = ev.cache.setdefault(self._key, {})
+            if k not in store:
+                if k is None:
+                    store[k] = np.stack([F.apply(ev.Y[:, col, :].T) for F, col in zip(self.filters, self.cols)], axis=2)
+                else:
+                    store[k] = self.filters[k].apply(ev.dYt[:, :, self.cols[k], :].transpose(2, 0, 1))
+            arr = store[k]
+            if out is None:
+                out = np.zeros((self._reference.shape[0], len(self.tasks)) + arr.shape[2:])
+            out[:r.N, i] = arr[:r.N, r._index]
+        return out
 
     def _errors(self, res) -> np.ndarray:
         """Perceived errors of every task, stacked (samples x tasks x 3, zero past each task's end)."""
@@ -448,10 +470,7 @@ class PerceivedTaskCost:
         if memo is not None and memo[0] is res:
             # the value, gradient and Hessian at one point filter the same outputs once
             return memo[1]
-        Y = np.zeros(self._reference.shape)
-        for t, n in zip(self.tasks, self.lengths):
-            Y[:n, self.tasks.index(t)] = res[t].Y[:, self.cols]
-        E = np.stack([F.apply(Y[:, :, k]) for k, F in enumerate(self.filters)], axis=2) - self._reference
+        E = self._filtered(res, None) - self._reference
         E /= self.thresholds
         E[~self._mask] = 0.0
         self._memo = (res, E, {})
@@ -468,13 +487,7 @@ class PerceivedTaskCost:
         self._errors(res)
         cache = self._memo[2]
         if k not in cache:
-            first = res[self.tasks[0]].dY
-            dY = np.zeros(self._reference.shape[:2] + (first.shape[-1],))
-            for i, (t, n) in enumerate(zip(self.tasks, self.lengths)):
-                dY[:n, i] = res[t].dY[:, self.cols[k], :]
-            de = self.filters[k].apply(dY) / self.thresholds[k]
-            de[~self._mask] = 0.0
-            cache[k] = de
+            cache[k] = self._filtered(res, k) / self.thresholds[k]
         return cache[k]
 
     def terms(self, res) -> np.ndarray:

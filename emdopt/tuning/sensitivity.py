@@ -288,6 +288,25 @@ def _construction_key(structure, params: Mapping[str, Any], P: ca.SX, step: floa
     return (structure, tuple(entries), len(names), float(step), tuple(outputs), box)
 
 
+PACK = 0.7
+"""Tasks run in the same recursions (stacked, the shorter zero-padded) when the shorter has at
+least this fraction of the longer one's samples; tasks of very different lengths run apart, so
+that the padding costs little."""
+
+
+def pack(lengths: Sequence[int]) -> list[list[int]]:
+    """Batches of task indices, longest first: each batch's tasks have at least :data:`PACK`
+    times its longest task's samples (indices in order within a batch)."""
+    order = sorted(range(len(lengths)), key=lambda i: (-lengths[i], i))
+    groups: list[list[int]] = []
+    for i in order:
+        if groups and lengths[i] >= PACK * lengths[groups[-1][0]]:
+            groups[-1].append(i)
+        else:
+            groups.append([i])
+    return [sorted(g) for g in groups]
+
+
 class TaskBatch:
     """Tasks stacked for one evaluation: their inputs ``U`` (tasks x inputs x samples, time last),
     each zero-padded to the longest. The recursions are causal and start at rest, so the samples
@@ -338,7 +357,7 @@ class WashoutSensitivity:
             # the same washout, parameters, step, outputs and box: the same CasADi functions
             self.__dict__.update(built)
         self._states = None  # the last point's states (reused when its derivatives follow)
-        self._batch: TaskBatch | None = None  # the last task list, stacked
+        self._batch = None  # the last task list, in stacked batches
         self._group: SharedEvaluation | None = None
 
     def _build(self, structure, params, P, step, outputs, bounds) -> None:
@@ -394,11 +413,13 @@ class WashoutSensitivity:
         Pu = ca.vertcat(*[P[i] for i in used]) if used else ca.SX(0, 1)
         return [v, ca.jacobian(v, Pu)]
 
-    def _stacked(self, tasks: Sequence[TaskInput]) -> TaskBatch:
+    def _packed(self, tasks: Sequence[TaskInput]) -> list[tuple[list[int], TaskBatch]]:
+        """The tasks in batches of similar length (:func:`pack`), each stacked."""
         b = self._batch
-        if b is None or len(b.tasks) != len(tasks) or any(x is not y for x, y in zip(b.tasks, tasks)):
-            b = self._batch = TaskBatch(tasks)
-        return b
+        if b is None or len(b[0]) != len(tasks) or any(x is not y for x, y in zip(b[0], tasks)):
+            groups = pack([t.N for t in tasks])
+            b = self._batch = (tuple(tasks), [(g, TaskBatch([tasks[i] for i in g])) for g in groups])
+        return b[1]
 
     def _states_along(self, mats: list, batch: TaskBatch):
         """The washout's states (Schur coordinates of each chain) and outputs along every task of
@@ -443,19 +464,27 @@ class WashoutSensitivity:
         return self._evaluate(theta, tasks, order)
 
     def _evaluate(self, theta: np.ndarray, tasks: Sequence[TaskInput], order: int) -> list["TaskSensitivity"]:
-        batch = self._stacked(tasks)
+        groups = self._packed(tasks)
         mats = self._unpack(theta, order)
         key = (theta.tobytes(), tuple(id(t) for t in tasks))
         if self._states is not None and self._states[0] == key:
             # the states at this point are known from a values-only call (an optimiser's trial point)
-            Y, chains = self._states[1]
+            states = self._states[1]
         else:
-            Y, chains = self._states_along(mats, batch)
-            self._states = (key, (Y, chains))
-        ev = _Evaluation(self, theta, batch, Y)
-        results = [TaskSensitivity(N, self.n_out, self.p, self, theta, ev, t) for t, N in enumerate(batch.lengths)]
-        if not order:
-            return results
+            states = [self._states_along(mats, batch) for _, batch in groups]
+            self._states = (key, states)
+        results: list = [None] * len(tasks)
+        for (idx, batch), (Y, chains) in zip(groups, states):
+            ev = _Evaluation(self, theta, batch, Y)
+            res = [TaskSensitivity(N, self.n_out, self.p, self, theta, ev, t) for t, N in enumerate(batch.lengths)]
+            if order:
+                self._derivatives_along(mats, batch, chains, ev, res, order)
+            for i, r in zip(idx, res):
+                results[i] = r
+        return results
+
+    def _derivatives_along(self, mats: list, batch: TaskBatch, chains: list, ev: "_Evaluation",
+                           results: list, order: int) -> None:
         nT, N = len(batch.tasks), batch.N
         dY = np.zeros((nT, self.p, self.n_out, N))  # time last: each parameter's block is contiguous
         for c, (chain, (rec, Cz, z, Uc)) in enumerate(zip(self.chains, chains)):
@@ -477,26 +506,27 @@ class WashoutSensitivity:
                 dY[:, gi] += JD[:, i].reshape(self.n_inputs, self.n_out).T @ batch.U
             if order >= 2:
                 ev.direct = True
+        ev.dYt = dY
         for t, res in enumerate(results):
             res.dYt = dY[t, :, :, :res.N]
-        return results
 
     def contract(self, results: Sequence["TaskSensitivity"], weights: Sequence[np.ndarray | None]) -> np.ndarray:
-        """``sum_t sum_k sum_o w_t[k, o] d2Y_t[k, o] / dtheta^2`` (parameters x parameters) over the
+        """``sum_t sum_k sum_o w_t[k, o] d2Y_t[k, o] / dtheta^2`` (parameters x parameters) over
         tasks of one evaluation (order 2), for weights ``w_t`` (samples x outputs, None: zero),
-        with one adjoint recursion per chain for all the tasks."""
-        if not results:
-            return np.zeros((self.p, self.p))
-        ev = results[0]._evaluation
-        # only the tasks of these results (of a shared evaluation: one member's)
-        lo, hi = min(r._index for r in results), max(r._index for r in results) + 1
-        W = np.zeros((hi - lo, self.n_out, max(ev.batch.lengths[lo:hi])))
+        with one adjoint recursion per chain for each batch of tasks."""
+        H = np.zeros((self.p, self.p))
+        by_batch: dict[int, tuple] = {}
         for r, w in zip(results, weights):
-            if r._evaluation is not ev:
-                raise ValueError("contract: the results come from different evaluations")
             if w is not None:
+                by_batch.setdefault(id(r._evaluation), (r._evaluation, []))[1].append((r, w))
+        for ev, items in by_batch.values():
+            # only the tasks of these results (of a shared evaluation: one member's)
+            lo, hi = min(r._index for r, _ in items), max(r._index for r, _ in items) + 1
+            W = np.zeros((hi - lo, self.n_out, max(ev.batch.lengths[lo:hi])))
+            for r, w in items:
                 W[r._index - lo, :, :r.N] = np.asarray(w, dtype=float).T
-        return ev.contract(W, lo)
+            H += ev.contract(W, lo)
+        return H
 
 
 class SharedEvaluation:
@@ -562,8 +592,10 @@ class _Evaluation:
 
     def __init__(self, owner: WashoutSensitivity, theta: np.ndarray, batch: TaskBatch, Y: np.ndarray) -> None:
         self.owner, self.theta, self.batch, self.Y = owner, theta, batch, Y
+        self.dYt = None  # tasks x parameters x outputs x samples (order >= 1)
         self.chains: list[_ChainState] = []
         self.direct = False
+        self.cache: dict = {}  # what consumers derive from this evaluation for all its tasks at once
 
     def contract(self, W: np.ndarray, lo: int = 0) -> np.ndarray:
         """The contraction for weights ``W`` (tasks x outputs x samples, zero past each task's
