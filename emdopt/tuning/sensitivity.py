@@ -515,6 +515,7 @@ class WashoutSensitivity:
         tasks of one evaluation (order 2), for weights ``w_t`` (samples x outputs, None: zero),
         with one adjoint recursion per chain for each batch of tasks."""
         H = np.zeros((self.p, self.p))
+        wv = np.zeros(self._offsets[-1])
         by_batch: dict[int, tuple] = {}
         for r, w in zip(results, weights):
             if w is not None:
@@ -525,7 +526,10 @@ class WashoutSensitivity:
             W = np.zeros((hi - lo, self.n_out, max(ev.batch.lengths[lo:hi])))
             for r, w in items:
                 W[r._index - lo, :, :r.N] = np.asarray(w, dtype=float).T
-            H += ev.contract(W, lo)
+            H += ev.contract(W, lo, wv)
+        if by_batch:
+            # the matrices' second derivatives are linear in their weights: one call for all batches
+            H += np.asarray(self._hessian(results[0].theta, wv).full())
         return H
 
 
@@ -597,13 +601,15 @@ class _Evaluation:
         self.direct = False
         self.cache: dict = {}  # what consumers derive from this evaluation for all its tasks at once
 
-    def contract(self, W: np.ndarray, lo: int = 0) -> np.ndarray:
+    def contract(self, W: np.ndarray, lo: int = 0, wv: np.ndarray | None = None) -> np.ndarray:
         """The contraction for weights ``W`` (tasks x outputs x samples, zero past each task's
-        end) on the tasks ``lo ..`` of the batch."""
+        end) on the tasks ``lo ..`` of the batch. With ``wv``, the weights on the matrices'
+        second derivatives are added to it and their term is left to the caller."""
         owner = self.owner
         hi, N = lo + W.shape[0], W.shape[2]
         H = np.zeros((owner.p, owner.p))
-        wv = np.zeros(owner._offsets[-1])
+        own = wv is None
+        wv = np.zeros(owner._offsets[-1]) if own else wv
         nz = np.flatnonzero(np.any(W != 0, axis=(0, 1)))
         last = int(nz[-1]) if len(nz) else 0  # no weight after this sample in any task
         for cs in self.chains:
@@ -629,13 +635,13 @@ class _Evaluation:
             # weights on the second derivatives of Phi, Gamma and C
             o = owner._offsets[cs.index]
             wC = np.tensordot(W, za, ([0, 2], [0, 2])) @ Q.T  # sum_k w_k x_k^T (outputs x states)
-            wv[o:o + M_Phi.size + M_Gam.size + wC.size] = np.concatenate(
+            wv[o:o + M_Phi.size + M_Gam.size + wC.size] += np.concatenate(
                 [M_Phi.ravel(order="F"), M_Gam.ravel(order="F"), wC.ravel(order="F")])
             idx = np.array(cs.params)
             H[np.ix_(idx, idx)] += loc
         if self.direct:
-            wv[owner._offsets[-2]:] = np.tensordot(W, self.batch.U[lo:hi, :, :N], ([0, 2], [0, 2])).ravel(order="F")
-        if self.chains or self.direct:
+            wv[owner._offsets[-2]:] += np.tensordot(W, self.batch.U[lo:hi, :, :N], ([0, 2], [0, 2])).ravel(order="F")
+        if own and (self.chains or self.direct):
             H += np.asarray(owner._hessian(self.theta, wv).full())
         return H
 
