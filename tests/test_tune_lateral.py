@@ -326,28 +326,27 @@ def test_longitudinal_default_problem_keeps_its_rows():
     assert len(rows) == 2 * 13 and sum(r.tilt for r in rows) == 2 and not any(r.roll_tilt for r in rows)
 
 
-def test_numeric_six_axis_constraints_equal_the_symbolic_ones(lateral, monkeypatch):
-    """The numeric formulation's six-axis path (:class:`emdopt.tuning.peaks.NumericPeaks` on the six-axis
-    pose: leg lengths, their exact gradients and curvature through the chain rule, the six-cue task
-    cost) against CasADi's derivatives of the symbolic formulation: values, Jacobian and the
-    Lagrangian Hessian. The sensitivity recursions take the longitudinal washout realisation; here
-    they are handed the six-axis one (what ``WashoutSensitivity(..., inputs=SIX_AXIS_INPUTS)`` is to do)."""
+@pytest.mark.parametrize("platform", ["srs", "moog-6dof2000e"])
+def test_numeric_six_axis_constraints_equal_the_symbolic_ones(lateral, platform):
+    """The numeric formulation's six-axis path (the six-input washout sensitivities,
+    :class:`emdopt.tuning.peaks.NumericPeaks` on the six-axis pose: leg lengths, their exact
+    gradients and curvature through the chain rule, the six-cue task cost) against CasADi's
+    derivatives of the symbolic formulation: values, Jacobian and the Lagrangian Hessian, on the
+    hexapod (leg lengths) and on a box platform (six axis limits)."""
     from emdopt.tuning import sensitivity
     from emdopt.tuning.peaks import NumericPeaks
-    from emdopt.washout import SIX_AXIS_INPUTS, SIX_AXIS_OUTPUTS, state_space
+    from emdopt.washout import SIX_AXIS_INPUTS
 
-    problem = _problem(lateral)
+    plat = get_platform(platform)
+    problem = _problem(lateral, plat)
     x = _x(lateral, problem)
-    monkeypatch.setattr(sensitivity, "state_space",
-                        lambda st, p: state_space(st, p, outputs=SIX_AXIS_OUTPUTS, inputs=SIX_AXIS_INPUTS))
-    monkeypatch.setattr(sensitivity, "OUTPUTS", SIX_AXIS_OUTPUTS)
     P = ca.SX.sym("p", len(problem.free))
     params = dict(problem.config.fixed)
     params.update({p: P[i] for i, p in enumerate(problem.free)})
     sens = sensitivity.WashoutSensitivity(problem.config.structure, params, P, problem.config.step_s,
-                                          signals_of(True), (problem.lbx, problem.ubx))
+                                          signals_of(True), (problem.lbx, problem.ubx), inputs=SIX_AXIS_INPUTS)
     inputs = [problem._task_inputs(h) for h in problem.histories]
-    num = NumericPeaks(sens, inputs, problem.peaks, lateral.platform, problem.config.step_s, problem.task_term,
+    num = NumericPeaks(sens, inputs, problem.peaks, plat, problem.config.step_s, problem.task_term,
                        six_axis=True)
     Ps, g = problem.symbolic
     gs = np.asarray(problem.g_function(x)).ravel()[:problem.n_peaks]
@@ -362,3 +361,17 @@ def test_numeric_six_axis_constraints_equal_the_symbolic_ones(lateral, monkeypat
     H = num.hessian(x, mu, sigma)
     np.testing.assert_allclose(H, Hs, rtol=1e-7, atol=1e-9 * np.abs(Hs).max())
     assert num.cost(x) == pytest.approx(float(problem.task_function(x)), rel=1e-10)
+
+
+def test_six_axis_problem_is_numeric_by_default(lateral):
+    """With the six-input sensitivities the shipped lateral problem is built in the numeric
+    formulation, and its constraints and cost equal the symbolic reference's."""
+    config = lateral.config
+    kw = dict(settings=SolverSettings(**dict(config.solver)), perception=lateral.perception)
+    num = TuningProblem(config, [(lateral.mode, 1.0)], lateral.platform, lateral.histories, **kw)
+    sym = _problem(lateral)
+    assert num.formulation == "numeric" and sym.formulation == "symbolic"
+    x = _x(lateral, sym)
+    np.testing.assert_allclose(np.asarray(num.g_function(x)).ravel(), np.asarray(sym.g_function(x)).ravel(),
+                               rtol=1e-10, atol=1e-12)
+    assert float(num.cost_function(x)) == pytest.approx(float(sym.cost_function(x)), rel=1e-10)

@@ -117,6 +117,9 @@ class _Group:
     row_of: np.ndarray  # row (position in rows) per column
     starts: np.ndarray
     smooth: np.ndarray  # per row
+    direct: np.ndarray = None  # columns of washout outputs
+    leg: np.ndarray = None  # columns of leg lengths
+    onehot: np.ndarray = None  # (columns, signals): column c -> its signal
 
 
 class NumericPeaks:
@@ -170,9 +173,13 @@ class NumericPeaks:
                         cols.append(b)
                         signs.append(sg)
                         row_of.append(k)
-                self.groups.append(_Group(t, d, np.array(rows), np.array(cols), np.array(signs, dtype=float),
+                cols = np.array(cols)
+                onehot = np.zeros((len(cols), self.n_signals))
+                onehot[np.arange(len(cols)), cols] = 1.0
+                self.groups.append(_Group(t, d, np.array(rows), cols, np.array(signs, dtype=float),
                                           np.array(row_of), np.array(starts),
-                                          np.array([self.peaks[n].smooth for n in rows])))
+                                          np.array([self.peaks[n].smooth for n in rows]),
+                                          np.flatnonzero(cols < self.n_out), np.flatnonzero(cols >= self.n_out), onehot))
         self._key: bytes | None = None
         self._order = -1
         self._cost = self._cost_gradient = None  # (the point's results, value / gradient)
@@ -186,17 +193,14 @@ class NumericPeaks:
         order = 2 if order >= 1 else 0  # the Hessian nearly always follows the Jacobian at a point
         known = key == self._key  # the peaks here are known from a values-only call (a trial point)
         res = self.sens.evaluate(theta, self.tasks, order)
-        for r in res:
-            Y = r.Y
-            if not self.n_limited:
-                r.S, r.dS, r.legs = Y, r.dY, None
-            elif not order:
-                r.S = np.concatenate([Y, self.platform.limited_values(Y[:, self._pose])], axis=1)
+        for t, r in enumerate(res):
+            if known:
+                r.S = self._res[t].S
+            elif not self.n_limited:
+                r.S = r.Y
             else:
-                L, JL, curvature = self.platform.limited_derivatives(Y[:, self._pose])
-                r.S = np.concatenate([Y, L], axis=1)
-                r.dS = np.concatenate([r.dY, np.matmul(JL, r.dY[:, self._pose, :])], axis=1)
-                r.legs = (JL, curvature)
+                Y = r.Y
+                r.S = np.concatenate([Y, self.platform.limited_values(Y[:, self._pose])], axis=1)
         if known:
             g, pis = self._g, self._pi
         else:
@@ -211,15 +215,45 @@ class NumericPeaks:
         J = np.zeros((len(self.peaks), self.p)) if order else None
         self._pi, self._dV = pis, []
         if order:
+            for r in res:
+                r.dS = None
+                if not self.n_limited:
+                    r.legs = None
+                else:
+                    _, JL, curvature = self.platform.limited_derivatives(r.Y[:, self._pose])
+                    r.legs = (JL, curvature)
             for gr, pi in zip(self.groups, pis):
                 r = res[gr.task]
-                # gradient: sum_k pi_k dV_k = sum_k (D^T pi)_k sign dS_k
-                dV = difference(r.dS[:, gr.cols, :] * gr.signs[None, :, None], gr.diff, self.h)  # (K, cols, p)
-                Jc = np.matmul(pi.T[:, None, :], dV.transpose(1, 0, 2))[:, 0, :]
+                if gr.diff == 0:
+                    # sum_k pi_k dS_k: a leg length's derivative is its pose gradient times the
+                    # pose's derivatives, so the weights are carried to the pose first
+                    Jc = np.empty((len(gr.cols), self.p))
+                    wp = pi * gr.signs
+                    for c in gr.direct:
+                        Jc[c] = r.dYt[:, gr.cols[c], :] @ wp[:, c]
+                    if len(gr.leg):
+                        A = wp[:, gr.leg, None] * r.legs[0][:, gr.cols[gr.leg] - self.n_out, :]  # (K, legs, k)
+                        Jc[gr.leg] = A.transpose(1, 2, 0).reshape(len(gr.leg), -1) @ self._pose_rows(r).T
+                    self._dV.append(None)
+                else:
+                    dV = difference(self._signal_derivatives(r, gr.cols) * gr.signs[None, :, None], gr.diff, self.h)
+                    Jc = np.matmul(pi.T[:, None, :], dV.transpose(1, 0, 2))[:, 0, :]  # (cols, p)
+                    self._dV.append(dV)
                 J[gr.rows] = np.add.reduceat(Jc, gr.starts, axis=0)
-                self._dV.append(dV)
         self._res, self._g, self._J = res, g, J
         self._key, self._order = key, order
+
+    def _signal_derivatives(self, r, cols: np.ndarray) -> np.ndarray:
+        """Derivatives of the signals ``cols`` along a task (samples x signals x parameters)."""
+        out = np.empty((r.N, len(cols), self.p))
+        for i, c in enumerate(cols):
+            out[:, i] = (r.dY[:, c, :] if c < self.n_out else
+                         np.matmul(r.legs[0][:, c - self.n_out, None, :], r.dY[:, self._pose, :])[:, 0])
+        return out
+
+    def _pose_rows(self, r) -> np.ndarray:
+        """The pose's derivatives along a task as parameters x (pose components x samples): time last."""
+        return r.dYt[:, self._pose, :].reshape(r.dYt.shape[0], -1)
 
     def values(self, theta: np.ndarray) -> np.ndarray:
         self._evaluate(theta, 0)
@@ -256,32 +290,67 @@ class NumericPeaks:
         weights = [np.zeros((r.N, self.n_signals)) for r in self._res]
         if self.task_cost is not None and sigma:
             H += self.task_cost.hessian(self._res, sigma, weights)
+        k = len(range(self.n_out)[self._pose]) if isinstance(self._pose, slice) else len(self._pose)
+        pose = [np.zeros((r.N, k, k)) if r.legs is not None else None for r in self._res]
         for gr, pi, dV in zip(self.groups, self._pi, self._dV):
             m = mu[gr.rows]
             if not np.any(m):
                 continue
             r = self._res[gr.task]
             # curvature of the log-sum-exp: (sum pi dV dV^T - grad grad^T) / s, row by row
-            c = (m / gr.smooth)[gr.row_of]
-            flat = dV.reshape(-1, self.p)
-            H += flat.T @ (flat * (pi * c).reshape(-1, 1))
+            wc = pi * (m / gr.smooth)[gr.row_of]
+            if dV is None:
+                # dV_k = sign dS_k: directly for washout outputs; through the pose gradient g of a
+                # leg length, dV dV^T = dpose^T g g^T dpose, summed into a pose matrix per sample
+                for c in gr.direct:
+                    d = r.dYt[:, gr.cols[c], :]
+                    H += (d * wc[:, c]) @ d.T
+                if len(gr.leg):
+                    G = r.legs[0][:, gr.cols[gr.leg] - self.n_out, :]  # (K, legs, k)
+                    pose[gr.task] += np.matmul((G * wc[:, gr.leg, None]).transpose(0, 2, 1), G)
+            else:
+                flat = dV.reshape(-1, self.p)
+                H += flat.T @ (flat * wc.reshape(-1, 1))
             Jr = self._J[gr.rows]
             H -= Jr.T @ (Jr * (m / gr.smooth)[:, None])
             # weights on the signals' own second derivatives, through the difference's transpose
             w = difference_adjoint(pi, gr.diff, self.h, r.N) * (gr.signs * m[gr.row_of])
-            np.add.at(weights[gr.task].T, gr.cols, w.T)
-        for r, w in zip(self._res, weights):
+            weights[gr.task] += w @ gr.onehot
+        wYs = []
+        for r, w, M in zip(self._res, weights, pose):
             wY = w[:, :self.n_out].copy()
             if r.legs is not None:
                 JL, curvature = r.legs
                 wL = w[:, self.n_out:]
                 wY[:, self._pose] += np.matmul(wL[:, None, :], JL)[:, 0, :]
-                M = curvature.weighted(wL)  # (N, k, k) for a pose of k components
-                dYp = r.dY[:, self._pose, :]
-                H += np.tensordot(dYp, np.matmul(M, dYp), ([0, 1], [0, 1]))
-            if np.any(wY):
-                H += r.contract(wY)
+                M = M + curvature.weighted(wL)  # (N, k, k) for a pose of k components
+                # sum_n dpose_n^T M_n dpose_n, the pose derivatives time last (parameters x k x N)
+                P = r.dYt[:, self._pose, :]
+                k = P.shape[1]
+                MP = np.zeros(P.shape)
+                for i in range(k):
+                    for j in range(k):
+                        MP[:, i] += P[:, j] * M[:, i, j]
+                H += self._pose_rows(r) @ MP.reshape(self.p, -1).T
+            wYs.append(wY if np.any(wY) else None)
+        if any(w is not None for w in wYs):
+            H += self.sens.contract(self._res, wYs)
         return H
+
+
+_FILTERS: dict = {}
+
+
+def _filter(perception, channel: str, step: float, hold: str):
+    """``perception.filter(channel, step, hold)``, built once per perception model (the same
+    object), channel, step and hold: the tuner's next round and the trims of an envelope reuse it."""
+    key = (id(perception), channel, float(step), hold)
+    hit = _FILTERS.get(key)
+    if hit is None or hit[0] is not perception:
+        if len(_FILTERS) >= 48:
+            _FILTERS.clear()
+        hit = _FILTERS[key] = (perception, perception.filter(channel, step, hold))
+    return hit[1]
 
 
 class PerceivedTaskCost:
@@ -317,60 +386,100 @@ class PerceivedTaskCost:
 
         channels = SIX_AXIS_CUES if six_axis else CHANNELS
         self.channels = channels
-        self.filters = [perception.filter(c, step, hold or DEFAULT_HOLD) for c in channels]
+        self.filters = [_filter(perception, c, step, hold or DEFAULT_HOLD) for c in channels]
         self.thresholds = np.array([perception.threshold(c) for c in channels])
         self.cols = [signals_of(six_axis).index(f"{c}_s") for c in channels]
         self.tasks = list(tasks)
-        self.reference = [np.stack([F.apply(np.asarray(U, dtype=float)[:, k]) for k, F in enumerate(self.filters)], axis=1)
-                          for U in inputs]
+        inputs = [np.asarray(U, dtype=float) for U in inputs]
+        self.lengths = [U.shape[0] for U in inputs]
+        # every task runs through each filter in the same call: stacked along a second axis, each
+        # zero-padded to the longest (the filters are causal and start at rest, so a task's own
+        # samples do not see the padding; errors past a task's end are set to zero)
+        N = max(self.lengths, default=0)
+        self._mask = np.zeros((N, len(inputs)), dtype=bool)
+        for t, n in enumerate(self.lengths):
+            self._mask[:n, t] = True
+        self._scale = np.array([1.0 / n for n in self.lengths])  # mean over each task's samples
+        padded = np.zeros((N, len(inputs), len(channels)))
+        for t, U in enumerate(inputs):
+            padded[:U.shape[0], t] = U[:, :len(channels)]
+        ref = np.stack([F.apply(padded[:, :, k]) for k, F in enumerate(self.filters)], axis=2)
+        self.reference = [ref[:n, t] for t, n in enumerate(self.lengths)]
+        self._reference = ref
+        self._key = ("perceived", tuple(id(F) for F in self.filters), tuple(self.cols))
         self._memo = None  # (the results, their errors, filtered derivatives): one point's work
 
-    def errors(self, res) -> list[np.ndarray]:
-        """Perceived errors ``e`` (samples x channels) [threshold units] of each task."""
+    def _filtered(self, res, k: int | None) -> np.ndarray:
+        """The filters applied to this cost's tasks (samples x tasks x ...): their outputs (``k``
+        None: x 3) or the derivatives of channel ``k``'s output (x parameters). Each batch of
+        the evaluation is filtered whole, and kept with it, so that the trims of a robust envelope
+        problem (one shared evaluation) filter all their tasks at once."""
+        out = None
+        for i, t in enumerate(self.tasks):
+            r = res[t]
+            ev = r._evaluation
+            store = ev.cache.setdefault(self._key, {})
+            if k not in store:
+                if k is None:
+                    store[k] = np.stack([F.apply(ev.Y[:, col, :].T) for F, col in zip(self.filters, self.cols)], axis=2)
+                else:
+                    store[k] = self.filters[k].apply(ev.dYt[:, :, self.cols[k], :].transpose(2, 0, 1))
+            arr = store[k]
+            if out is None:
+                out = np.zeros((self._reference.shape[0], len(self.tasks)) + arr.shape[2:])
+            out[:r.N, i] = arr[:r.N, r._index]
+        return out
+
+    def _errors(self, res) -> np.ndarray:
+        """Perceived errors of every task, stacked (samples x tasks x 3, zero past each task's end)."""
         memo = self._memo
         if memo is not None and memo[0] is res:
             # the value, gradient and Hessian at one point filter the same outputs once
-            return [e.copy() for e in memo[1]]
-        out = []
-        for t, ref in zip(self.tasks, self.reference):
-            Y = res[t].Y
-            out.append(np.stack([F.apply(Y[:, col]) for F, col in zip(self.filters, self.cols)], axis=1) - ref)
-        out = [e / self.thresholds for e in out]
-        self._memo = (res, [e.copy() for e in out], {})
-        return out
+            return memo[1]
+        E = self._filtered(res, None) - self._reference
+        E /= self.thresholds
+        E[~self._mask] = 0.0
+        self._memo = (res, E, {})
+        return E
 
-    def _filtered_derivatives(self, res, t: int, k: int) -> np.ndarray:
-        """``F_c(dy_s,c / dtheta) / T_c`` of task ``t``, channel ``k`` (samples x parameters)."""
-        self.errors(res)
+    def errors(self, res) -> list[np.ndarray]:
+        """Perceived errors ``e`` (samples x 3) [threshold units] of each task."""
+        E = self._errors(res)
+        return [E[:n, i].copy() for i, n in enumerate(self.lengths)]
+
+    def _filtered_derivatives(self, res, k: int) -> np.ndarray:
+        """``F_c(dy_s,c / dtheta) / T_c`` of channel ``k`` for every task (samples x tasks x
+        parameters, zero past each task's end)."""
+        self._errors(res)
         cache = self._memo[2]
-        if (t, k) not in cache:
-            cache[(t, k)] = self.filters[k].apply(res[t].dY[:, self.cols[k], :]) / self.thresholds[k]
-        return cache[(t, k)]
+        if k not in cache:
+            cache[k] = self._filtered(res, k) / self.thresholds[k]
+        return cache[k]
 
     def terms(self, res) -> np.ndarray:
-        """``mean_k e^2`` per task and channel (tasks x channels)."""
-        return np.array([np.mean(e * e, axis=0) for e in self.errors(res)])
+        """``mean_k e^2`` per task and channel (tasks x 3)."""
+        E = self._errors(res)
+        return np.einsum("ntc,ntc->tc", E, E) * self._scale[:, None]
 
     def value(self, res) -> float:
         return float(self.terms(res).sum())
 
     def gradient(self, res) -> np.ndarray:
+        E = self._errors(res) * (2.0 * self._scale)[None, :, None]
         g = 0.0
-        for t, e in zip(self.tasks, self.errors(res)):
-            N = e.shape[0]
-            for k in range(len(self.filters)):
-                de = self._filtered_derivatives(res, t, k)
-                g = g + (2.0 / N) * (e[:, k] @ de)
+        for k in range(len(self.filters)):
+            g = g + np.tensordot(E[:, :, k], self._filtered_derivatives(res, k), ([0, 1], [0, 1]))
         return np.asarray(g, dtype=float)
 
     def hessian(self, res, sigma: float, weights: list[np.ndarray]) -> np.ndarray:
         """``sigma`` times the Gauss-Newton part ``(2/N) sum de de^T``; the part with the washout's
         second derivatives goes into ``weights`` (per task, samples x signals) to be contracted."""
+        E = self._errors(res) * (2.0 * sigma * self._scale)[None, :, None]
         H = 0.0
-        for t, e in zip(self.tasks, self.errors(res)):
-            N = e.shape[0]
-            for k, (F, col) in enumerate(zip(self.filters, self.cols)):
-                de = self._filtered_derivatives(res, t, k)
-                H = H + (2.0 * sigma / N) * (de.T @ de)
-                weights[t][:, col] += (2.0 * sigma / N) * F.adjoint(e[:, k]) / self.thresholds[k]
+        for k, (F, col) in enumerate(zip(self.filters, self.cols)):
+            de = self._filtered_derivatives(res, k)
+            H = H + np.tensordot(de * (2.0 * sigma * self._scale)[None, :, None], de, ([0, 1], [0, 1]))
+            v = F.adjoint(E[:, :, k]) / self.thresholds[k]
+            for i, (t, n) in enumerate(zip(self.tasks, self.lengths)):
+                weights[t][:, col] += v[:n, i]
         return np.asarray(H, dtype=float)

@@ -36,7 +36,7 @@ from typing import Any, Mapping, Sequence
 import casadi as ca
 import numpy as np
 
-from ..washout import OUTPUTS, WashoutStructure, state_space
+from ..washout import INPUTS, OUTPUTS, SIX_AXIS_INPUTS, SIX_AXIS_OUTPUTS, WashoutStructure, state_space
 
 
 SCALED_NORM = 0.5
@@ -185,7 +185,13 @@ class TaskInput:
 class Recursion:
     """``z_{k+1} = Phi z_k + f_k``, ``z_0 = 0``, for any forcing, in the coordinates of the real
     Schur form ``Phi = Q T Q^T`` (T quasi-triangular): block by block, each a first-order recursion
-    (a real eigenvalue) or a second-order one (a complex pair), run by ``scipy.signal.lfilter``."""
+    (a real eigenvalue) or a second-order one (a complex pair), run by ``scipy.signal.lfilter``.
+
+    :meth:`run` takes and returns arrays in the original coordinates with time first;
+    :meth:`solve` runs in place on arrays already in Schur coordinates with time last (the layout
+    the filters run along), which is how the sensitivities use it: any number of leading axes
+    (tasks, parameters) are filtered in the same calls.
+    """
 
     def __init__(self, Phi: np.ndarray) -> None:
         from scipy.linalg import schur
@@ -197,35 +203,125 @@ class Recursion:
             size = 2 if a + 1 < n and self.T[a + 1, a] != 0.0 else 1
             self.blocks.append((a, size))
             a += size
+        # per block: its filter (denominator and, for a pair, the entries of the 2 x 2 block)
+        self._filters = []
+        for a, size in self.blocks:
+            if size == 1:
+                self._filters.append(np.array([1.0, -self.T[a, a]]))
+            else:
+                (b11, b12), (b21, b22) = self.T[a:a + 2, a:a + 2]
+                self._filters.append(np.array([1.0, -(b11 + b22), b11 * b22 - b12 * b21]))
 
     def run(self, f: np.ndarray, transpose: bool = False) -> np.ndarray:
         """States (time x ... x n) for a forcing of the same shape (time first); with
         ``transpose``, of the recursion with ``Phi^T = Q T^T Q^T`` instead."""
+        w = self.Q.T @ np.moveaxis(np.asarray(f, dtype=float), 0, -1)  # (..., n, time), a new array
+        self.solve(w, transpose)
+        return np.moveaxis(self.Q @ w, -1, 0)
+
+    def solve(self, w: np.ndarray, transpose: bool = False) -> np.ndarray:
+        """In place: the forcing ``w`` (... x n x time, Schur coordinates, time last) becomes the
+        states of ``z_{k+1} = T z_k + w_k`` (``T^T`` with ``transpose``), ``z_0 = 0``; returns ``w``."""
         from scipy.signal import lfilter  # scipy.signal costs ~1 s of import: only when a recursion runs
 
+        n = self.n
         T = self.T.T if transpose else self.T
-        w = self.Q.T @ np.moveaxis(f, 0, -1)  # (..., n, time)
-        blocks = self.blocks if transpose else self.blocks[::-1]
-        for a, size in blocks:
-            blk = slice(a, a + size)
-            h = w[..., blk, :]
-            if transpose and a > 0:
-                h = h + T[blk, :a] @ w[..., :a, :]
-            elif not transpose and a + size < self.n:
-                h = h + T[blk, a + size:] @ w[..., a + size:, :]
+        order = range(len(self.blocks)) if transpose else range(len(self.blocks) - 1, -1, -1)
+        for b in order:
+            a, size = self.blocks[b]
+            den = self._filters[b]
+            if transpose:
+                h = w[..., a:a + size, :] + T[a:a + size, :a] @ w[..., :a, :] if a > 0 else w[..., a:a + size, :]
+            else:
+                e = a + size
+                h = w[..., a:e, :] + T[a:e, e:] @ w[..., e:, :] if e < n else w[..., a:e, :]
             if size == 1:
-                w[..., blk, :] = lfilter([0.0, 1.0], [1.0, -T[a, a]], h, axis=-1)
+                w[..., a:a + 1, :] = lfilter(_DELAY, den, h, axis=-1)
                 continue
-            (b11, b12), (b21, b22) = T[blk, blk]
+            (b11, b12), (b21, b22) = T[a:a + 2, a:a + 2]
             h1, h2 = h[..., 0, :], h[..., 1, :]
-            x = np.zeros_like(h)
+            x = np.zeros(h.shape)
             # (zI - B)^-1 = [[z - b22, b12], [b21, z - b11]] / det(zI - B), in powers of 1/z
             x[..., 0, 1:] = h1[..., :-1]
             x[..., 1, 1:] = h2[..., :-1]
             x[..., 0, 2:] += -b22 * h1[..., :-2] + b12 * h2[..., :-2]
             x[..., 1, 2:] += b21 * h1[..., :-2] - b11 * h2[..., :-2]
-            w[..., blk, :] = lfilter([1.0], [1.0, -(b11 + b22), b11 * b22 - b12 * b21], x, axis=-1)
-        return np.moveaxis(self.Q @ w, -1, 0)
+            w[..., a:a + 2, :] = lfilter(_ONE, den, x, axis=-1)
+        return w
+
+
+_DELAY = np.array([0.0, 1.0])
+_ONE = np.array([1.0])
+
+
+_BUILT: dict = {}
+"""What :class:`WashoutSensitivity` builds (CasADi functions, chains), by its inputs: a problem
+rebuilt with the same washout (the tuner's next round of task exchange, the trims of an envelope)
+reuses them. The last :data:`_BUILT_MAX` are kept."""
+
+_BUILT_MAX = 8
+
+_BUILT_FIELDS = ("n_out", "p", "n_states", "n_inputs", "chains", "_D_params", "_hessian", "_offsets", "_sizes0",
+                 "_sizes", "_shapes", "_values", "_mats")
+
+
+def _construction_key(structure, params: Mapping[str, Any], P: ca.SX, step: float, outputs, bounds,
+                      inputs: Sequence[str] = INPUTS):
+    """A key of what :class:`WashoutSensitivity` builds from its inputs (None: not cached). The
+    parameters enter as numbers and as the names of the symbols of ``P`` they are."""
+    names = [str(P[i]) for i in range(int(P.numel()))]
+    if len(set(names)) != len(names):
+        return None
+    entries = []
+    for k in sorted(params):
+        v = params[k]
+        if isinstance(v, (ca.SX, ca.MX)):
+            if v.numel() != 1 or not v.is_symbolic() or str(v) not in names:
+                return None
+            entries.append((k, "P", names.index(str(v))))
+        else:
+            entries.append((k, float(v)))
+    box = None if bounds is None else (tuple(map(float, bounds[0])), tuple(map(float, bounds[1])))
+    try:
+        hash(structure)
+    except TypeError:
+        return None
+    return (structure, tuple(entries), len(names), float(step), tuple(outputs), box, tuple(inputs))
+
+
+PACK = 0.7
+"""Tasks run in the same recursions (stacked, the shorter zero-padded) when the shorter has at
+least this fraction of the longer one's samples; tasks of very different lengths run apart, so
+that the padding costs little."""
+
+
+def pack(lengths: Sequence[int]) -> list[list[int]]:
+    """Batches of task indices, longest first: each batch's tasks have at least :data:`PACK`
+    times its longest task's samples (indices in order within a batch)."""
+    order = sorted(range(len(lengths)), key=lambda i: (-lengths[i], i))
+    groups: list[list[int]] = []
+    for i in order:
+        if groups and lengths[i] >= PACK * lengths[groups[-1][0]]:
+            groups[-1].append(i)
+        else:
+            groups.append([i])
+    return [sorted(g) for g in groups]
+
+
+class TaskBatch:
+    """Tasks stacked for one evaluation: their inputs ``U`` (tasks x inputs x samples, time last),
+    each zero-padded to the longest. The recursions are causal and start at rest, so the samples
+    of a task before its end do not see the padding: the tasks run in the same filter calls, and
+    each takes its own samples back."""
+
+    def __init__(self, tasks: Sequence[TaskInput]) -> None:
+        self.tasks = tuple(tasks)
+        self.lengths = [t.N for t in self.tasks]
+        self.N = max(self.lengths, default=0)
+        m = self.tasks[0].U.shape[1] if self.tasks else 0
+        self.U = np.zeros((len(self.tasks), m, self.N))
+        for i, t in enumerate(self.tasks):
+            self.U[i, :, :t.N] = t.U.T
 
 
 class WashoutSensitivity:
@@ -242,16 +338,43 @@ class WashoutSensitivity:
     step : float
         Zero-order-hold step [s].
     outputs : sequence of str
-        Washout outputs computed (names of :data:`emdopt.washout.OUTPUTS`).
+        Washout outputs computed (names of :data:`emdopt.washout.OUTPUTS`, or of
+        :data:`emdopt.washout.SIX_AXIS_OUTPUTS` for the six-axis washout).
     bounds : (lower, upper), optional
         The box the free parameters stay in; the discretisation is exact over it (required when a
         state or input matrix depends on ``P``).
+    inputs : sequence of str, optional
+        The washout's inputs, the columns of every task's input: :data:`emdopt.washout.INPUTS`
+        (q, fx, fz; default) or :data:`emdopt.washout.SIX_AXIS_INPUTS` (the six-axis washout, driven
+        by q, fx, fz, p, r, fy).
     """
 
     def __init__(self, structure: WashoutStructure, params: Mapping[str, Any], P: ca.SX, step: float,
-                 outputs: Sequence[str], bounds: tuple[Sequence[float], Sequence[float]] | None = None) -> None:
-        ss = state_space(structure, params)
-        rows = [OUTPUTS.index(nm) for nm in outputs]
+                 outputs: Sequence[str], bounds: tuple[Sequence[float], Sequence[float]] | None = None,
+                 inputs: Sequence[str] = INPUTS) -> None:
+        inputs = tuple(inputs)
+        if inputs not in (tuple(INPUTS), tuple(SIX_AXIS_INPUTS)):
+            raise ValueError(f"inputs must be {INPUTS} or {SIX_AXIS_INPUTS}, not {inputs}")
+        key = _construction_key(structure, params, P, step, outputs, bounds, inputs)
+        built = _BUILT.get(key) if key is not None else None
+        if built is None:
+            self._build(structure, params, P, step, outputs, bounds, inputs)
+            if key is not None:
+                _BUILT[key] = {k: getattr(self, k) for k in _BUILT_FIELDS}
+                while len(_BUILT) > _BUILT_MAX:
+                    _BUILT.pop(next(iter(_BUILT)))
+        else:
+            # the same washout, parameters, step, outputs and box: the same CasADi functions
+            self.__dict__.update(built)
+        self._states = None  # the last point's states (reused when its derivatives follow)
+        self._batch = None  # the last task list, in stacked batches
+        self._group: SharedEvaluation | None = None
+
+    def _build(self, structure, params, P, step, outputs, bounds, inputs=INPUTS) -> None:
+        six = tuple(inputs) == tuple(SIX_AXIS_INPUTS)
+        names = SIX_AXIS_OUTPUTS if six else OUTPUTS
+        ss = state_space(structure, params, outputs=names, inputs=inputs) if six else state_space(structure, params)
+        rows = [names.index(nm) for nm in outputs]
         self.n_out = len(rows)
         self.p = int(P.numel())
         A, B = ca.SX(ss.A), ca.SX(ss.B)
@@ -287,7 +410,6 @@ class WashoutSensitivity:
         flat = lambda es: ca.vertcat(*[ca.vec(e) for e in es]) if es else ca.SX(0, 1)
         self._values = ca.Function("washout_matrices", [P], [flat(values)])
         self._mats = ca.Function("washout_matrix_derivatives", [P], [flat(exprs)])
-        self._states = None  # the last point's states (reused when its derivatives follow)
 
     def matrices(self, theta: Sequence[float]) -> list[tuple[list[int], list[int], np.ndarray, np.ndarray]]:
         """Each chain's states, inputs and zero-order-hold matrices ``Phi, Gamma`` at ``theta``."""
@@ -303,24 +425,33 @@ class WashoutSensitivity:
         Pu = ca.vertcat(*[P[i] for i in used]) if used else ca.SX(0, 1)
         return [v, ca.jacobian(v, Pu)]
 
-    def _states_along(self, theta: np.ndarray, mats: list, tasks: Sequence[TaskInput]):
-        """The washout's states and outputs along each task."""
-        results = [TaskSensitivity(t.N, self.n_out, self.p, self, theta) for t in tasks]
+    def _packed(self, tasks: Sequence[TaskInput]) -> list[tuple[list[int], TaskBatch]]:
+        """The tasks in batches of similar length (:func:`pack`), each stacked."""
+        b = self._batch
+        if b is None or len(b[0]) != len(tasks) or any(x is not y for x, y in zip(b[0], tasks)):
+            groups = pack([t.N for t in tasks])
+            b = self._batch = (tuple(tasks), [(g, TaskBatch([tasks[i] for i in g])) for g in groups])
+        return b[1]
+
+    def _states_along(self, mats: list, batch: TaskBatch):
+        """The washout's states (Schur coordinates of each chain) and outputs along every task of
+        the batch: outputs (tasks x outputs x samples) and per chain its recursion, matrices and
+        states (tasks x states x samples)."""
+        U = batch.U
+        Y = np.zeros((len(batch.tasks), self.n_out, batch.N))
         chains = []
         for c, chain in enumerate(self.chains):
             n, m = len(chain.states), len(chain.inputs)
             Phi, Gam, Cc = _split(mats[2 * c], n, m, self.n_out)
             rec = Recursion(Phi)
-            xs = []
-            for task, res in zip(tasks, results):
-                x = rec.run(task.U[:, chain.inputs] @ Gam.T)
-                res.Y += x @ Cc.T
-                xs.append(x)
-            chains.append((rec, Phi, Cc, xs))
+            Cz = Cc @ rec.Q
+            Uc = U[:, chain.inputs, :]
+            z = rec.solve((rec.Q.T @ Gam) @ Uc)
+            Y += Cz @ z
+            chains.append((rec, Cz, z, Uc))
         Dm = mats[2 * len(self.chains)].reshape(self.n_inputs, self.n_out).T
-        for task, res in zip(tasks, results):
-            res.Y += task.U @ Dm.T
-        return results, chains
+        Y += Dm @ U
+        return Y, chains
 
     def _unpack(self, theta: np.ndarray, order: int) -> list[np.ndarray]:
         fn, sizes = (self._mats, self._sizes) if order else (self._values, self._sizes0)
@@ -334,45 +465,128 @@ class WashoutSensitivity:
 
     def evaluate(self, theta: np.ndarray, tasks: Sequence[TaskInput], order: int = 2) -> list["TaskSensitivity"]:
         """Outputs along each task (order 0), with gradients (order 1) and the means to contract
-        their second derivatives (order 2)."""
+        their second derivatives (order 2, :meth:`contract`). Every task runs in the same
+        recursions (:class:`TaskBatch`); with a :class:`SharedEvaluation`, every task of its
+        members."""
         theta = np.asarray(theta, dtype=float).ravel()
+        if self._group is not None:
+            out = self._group.evaluate(self, theta, tasks, order)
+            if out is not None:
+                return out
+        return self._evaluate(theta, tasks, order)
+
+    def _evaluate(self, theta: np.ndarray, tasks: Sequence[TaskInput], order: int) -> list["TaskSensitivity"]:
+        groups = self._packed(tasks)
         mats = self._unpack(theta, order)
         key = (theta.tobytes(), tuple(id(t) for t in tasks))
         if self._states is not None and self._states[0] == key:
             # the states at this point are known from a values-only call (an optimiser's trial point)
-            Ys, chains = self._states[1]
-            results = [TaskSensitivity(t.N, self.n_out, self.p, self, theta) for t in tasks]
-            for res, Y in zip(results, Ys):
-                res.Y = Y.copy()
+            states = self._states[1]
         else:
-            results, chains = self._states_along(theta, mats, tasks)
-            self._states = (key, ([r.Y.copy() for r in results], chains))
-        if not order:
-            return results
-        for task, res in zip(tasks, results):
-            res.dY = np.zeros((task.N, self.n_out, self.p))
-        for c, (chain, (rec, Phi, Cc, xs)) in enumerate(zip(self.chains, chains)):
-            p = len(chain.params)
-            if not p:
+            states = [self._states_along(mats, batch) for _, batch in groups]
+            self._states = (key, states)
+        results: list = [None] * len(tasks)
+        for (idx, batch), (Y, chains) in zip(groups, states):
+            ev = _Evaluation(self, theta, batch, Y)
+            res = [TaskSensitivity(N, self.n_out, self.p, self, theta, ev, t) for t, N in enumerate(batch.lengths)]
+            if order:
+                self._derivatives_along(mats, batch, chains, ev, res, order)
+            for i, r in zip(idx, res):
+                results[i] = r
+        return results
+
+    def _derivatives_along(self, mats: list, batch: TaskBatch, chains: list, ev: "_Evaluation",
+                           results: list, order: int) -> None:
+        nT, N = len(batch.tasks), batch.N
+        dY = np.zeros((nT, self.p, self.n_out, N))  # time last: each parameter's block is contiguous
+        for c, (chain, (rec, Cz, z, Uc)) in enumerate(zip(self.chains, chains)):
+            q = len(chain.params)
+            if not q:
                 continue
-            v, J = mats[2 * c: 2 * c + 2]
             n, m = len(chain.states), len(chain.inputs)
-            dPhi, dGam, dC = _split(J.T, n, m, self.n_out)
-            for task, res, x in zip(tasks, results, xs):
-                U = task.U[:, chain.inputs]
-                F = np.tensordot(x, dPhi, ([1], [2])) + np.tensordot(U, dGam, ([1], [2]))  # (N, q, n)
-                S = rec.run(F)
-                res.dY[:, :, chain.params] += (np.tensordot(x, dC, ([1], [2])) + S @ Cc.T).transpose(0, 2, 1)
-                if order >= 2:
-                    res._chains.append(_ChainState(c, chain.params, rec, Cc, dPhi, dC, x, S, U))
+            dPhi, dGam, dC = _split(mats[2 * c + 1].T, n, m, self.n_out)
+            Q = rec.Q
+            dPz, dGz, dCz = Q.T @ dPhi @ Q, Q.T @ dGam, dC @ Q  # (q, n, n), (q, n, m), (q, r, n)
+            # forcing of the first-order sensitivities, tasks x q x n x samples, then the states
+            S = rec.solve(dPz @ z[:, None] + dGz @ Uc[:, None])
+            dY[:, chain.params] += dCz @ z[:, None] + Cz @ S  # tasks x q x outputs x samples
+            if order >= 2:
+                ev.chains.append(_ChainState(c, chain.params, rec, Cz, dPz, dCz, z, S, Uc))
         if self._D_params:
             JD = mats[2 * len(self.chains) + 1]
-            for task, res in zip(tasks, results):
-                for i, gi in enumerate(self._D_params):
-                    res.dY[:, :, gi] += task.U @ JD[:, i].reshape(self.n_inputs, self.n_out)
-                if order >= 2:
-                    res._direct = task.U
-        return results
+            for i, gi in enumerate(self._D_params):
+                dY[:, gi] += JD[:, i].reshape(self.n_inputs, self.n_out).T @ batch.U
+            if order >= 2:
+                ev.direct = True
+        ev.dYt = dY
+        for t, res in enumerate(results):
+            res.dYt = dY[t, :, :, :res.N]
+
+    def contract(self, results: Sequence["TaskSensitivity"], weights: Sequence[np.ndarray | None]) -> np.ndarray:
+        """``sum_t sum_k sum_o w_t[k, o] d2Y_t[k, o] / dtheta^2`` (parameters x parameters) over
+        tasks of one evaluation (order 2), for weights ``w_t`` (samples x outputs, None: zero),
+        with one adjoint recursion per chain for each batch of tasks."""
+        H = np.zeros((self.p, self.p))
+        wv = np.zeros(self._offsets[-1])
+        by_batch: dict[int, tuple] = {}
+        for r, w in zip(results, weights):
+            if w is not None:
+                by_batch.setdefault(id(r._evaluation), (r._evaluation, []))[1].append((r, w))
+        for ev, items in by_batch.values():
+            # only the tasks of these results (of a shared evaluation: one member's)
+            lo, hi = min(r._index for r, _ in items), max(r._index for r, _ in items) + 1
+            W = np.zeros((hi - lo, self.n_out, max(ev.batch.lengths[lo:hi])))
+            for r, w in items:
+                W[r._index - lo, :, :r.N] = np.asarray(w, dtype=float).T
+            H += ev.contract(W, lo, wv)
+        if by_batch:
+            # the matrices' second derivatives are linear in their weights: one call for all batches
+            H += np.asarray(self._hessian(results[0].theta, wv).full())
+        return H
+
+
+class SharedEvaluation:
+    """Washout sensitivities of several problems that are always evaluated at the same point (the
+    trims of a robust envelope problem: one set for all): the first member's request at a point
+    evaluates the tasks of every member in one batch, and the others take their share.
+
+    Parameters
+    ----------
+    members : sequence of (WashoutSensitivity, sequence of TaskInput)
+        Each member with the tasks it evaluates. Members whose matrices differ from the first's
+        (another structure, step or bound box) keep evaluating on their own.
+    probe : ndarray
+        A parameter point at which the members' matrices are compared.
+    """
+
+    def __init__(self, members: Sequence[tuple[WashoutSensitivity, Sequence[TaskInput]]], probe: np.ndarray) -> None:
+        probe = np.asarray(probe, dtype=float).ravel()
+        lead = members[0][0]
+        ref = np.asarray(lead._mats(probe).full())
+        self.leader, self.tasks, self._ranges = lead, [], {}
+        for sens, tasks in members:
+            if (sens.p != lead.p or sens.n_out != lead.n_out or sens._sizes != lead._sizes
+                    or [(c.states, c.inputs, c.params) for c in sens.chains]
+                    != [(c.states, c.inputs, c.params) for c in lead.chains]
+                    or not np.array_equal(np.asarray(sens._mats(probe).full()), ref)):
+                continue
+            tasks = tuple(tasks)
+            self._ranges[id(sens)] = (len(self.tasks), len(self.tasks) + len(tasks), tasks)
+            self.tasks += tasks
+            sens._group = self
+        self._last = None  # (point, order, results)
+
+    def evaluate(self, member: WashoutSensitivity, theta: np.ndarray, tasks: Sequence[TaskInput],
+                 order: int) -> list["TaskSensitivity"] | None:
+        """The member's results at ``theta`` (None for tasks it was not registered with)."""
+        lo, hi, own = self._ranges[id(member)]
+        if len(tasks) != len(own) or any(a is not b for a, b in zip(tasks, own)):
+            return None
+        key = theta.tobytes()
+        last = self._last
+        if last is None or last[0] != key or last[1] < order:
+            last = self._last = (key, order, self.leader._evaluate(theta, self.tasks, order))
+        return last[2][lo:hi]
 
 
 @dataclass
@@ -380,12 +594,68 @@ class _ChainState:
     index: int
     params: list[int]
     rec: Recursion
-    C: np.ndarray
-    dPhi: np.ndarray  # (q, n, n)
-    dC: np.ndarray  # (q, r, n)
-    x: np.ndarray  # (N, n)
-    S: np.ndarray  # (N, q, n)
-    U: np.ndarray  # (N, m)
+    Cz: np.ndarray  # (r, n): output matrix in Schur coordinates
+    dPz: np.ndarray  # (q, n, n): Q^T Phi_i Q
+    dCz: np.ndarray  # (q, r, n): C_i Q
+    z: np.ndarray  # (tasks, n, N): states in Schur coordinates
+    S: np.ndarray  # (tasks, q, n, N): their sensitivities
+    U: np.ndarray  # (tasks, m, N)
+
+
+class _Evaluation:
+    """One evaluation of a task batch at one point: outputs and, at order 2, what the Hessian
+    contraction needs."""
+
+    def __init__(self, owner: WashoutSensitivity, theta: np.ndarray, batch: TaskBatch, Y: np.ndarray) -> None:
+        self.owner, self.theta, self.batch, self.Y = owner, theta, batch, Y
+        self.dYt = None  # tasks x parameters x outputs x samples (order >= 1)
+        self.chains: list[_ChainState] = []
+        self.direct = False
+        self.cache: dict = {}  # what consumers derive from this evaluation for all its tasks at once
+
+    def contract(self, W: np.ndarray, lo: int = 0, wv: np.ndarray | None = None) -> np.ndarray:
+        """The contraction for weights ``W`` (tasks x outputs x samples, zero past each task's
+        end) on the tasks ``lo ..`` of the batch. With ``wv``, the weights on the matrices'
+        second derivatives are added to it and their term is left to the caller."""
+        owner = self.owner
+        hi, N = lo + W.shape[0], W.shape[2]
+        H = np.zeros((owner.p, owner.p))
+        own = wv is None
+        wv = np.zeros(owner._offsets[-1]) if own else wv
+        nz = np.flatnonzero(np.any(W != 0, axis=(0, 1)))
+        last = int(nz[-1]) if len(nz) else 0  # no weight after this sample in any task
+        for cs in self.chains:
+            Q = cs.rec.Q
+            n = Q.shape[0]
+            Sa, za, Ua = cs.S[lo:hi, ..., :N], cs.z[lo:hi, :, :N], cs.U[lo:hi, :, :N]
+            # terms of the output matrix' first derivatives: sum_k w_k^T C_i S_l,k
+            wdC = cs.dCz.transpose(0, 2, 1) @ W[:, None]  # (tasks, q, n, N)
+            cross = np.tensordot(wdC, Sa, ([0, 2, 3], [0, 2, 3]))
+            loc = cross + cross.T
+            M_Phi = np.zeros((n, n))
+            M_Gam = np.zeros((n, cs.U.shape[1]))
+            if last > 0:
+                # adjoint: lam_j = sum_{k>j} (Phi^T)^(k-1-j) C^T w_k, j < last (the recursion backwards)
+                a = cs.Cz.T @ W[:, :, last::-1]  # (tasks, n, last + 1), Schur coordinates, reversed
+                lam = cs.rec.solve(a, transpose=True)[:, :, :0:-1]  # lam_0 .. lam_{last-1}
+                S, z, U = Sa[..., :last], za[..., :last], Ua[..., :last]
+                ldP = cs.dPz.transpose(0, 2, 1) @ lam[:, None]  # Phi_i^T lam_j: (tasks, q, n, last)
+                sec = np.tensordot(ldP, S, ([0, 2, 3], [0, 2, 3]))
+                loc += sec + sec.T
+                M_Phi = Q @ np.tensordot(lam, z, ([0, 2], [0, 2])) @ Q.T
+                M_Gam = Q @ np.tensordot(lam, U, ([0, 2], [0, 2]))
+            # weights on the second derivatives of Phi, Gamma and C
+            o = owner._offsets[cs.index]
+            wC = np.tensordot(W, za, ([0, 2], [0, 2])) @ Q.T  # sum_k w_k x_k^T (outputs x states)
+            wv[o:o + M_Phi.size + M_Gam.size + wC.size] += np.concatenate(
+                [M_Phi.ravel(order="F"), M_Gam.ravel(order="F"), wC.ravel(order="F")])
+            idx = np.array(cs.params)
+            H[np.ix_(idx, idx)] += loc
+        if self.direct:
+            wv[owner._offsets[-2]:] += np.tensordot(W, self.batch.U[lo:hi, :, :N], ([0, 2], [0, 2])).ravel(order="F")
+        if own and (self.chains or self.direct):
+            H += np.asarray(owner._hessian(self.theta, wv).full())
+        return H
 
 
 def _split(v: np.ndarray, n: int, m: int, r: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -402,49 +672,23 @@ def _split(v: np.ndarray, n: int, m: int, r: int) -> tuple[np.ndarray, np.ndarra
 
 class TaskSensitivity:
     """Washout outputs along one task: ``Y`` (samples x outputs); with derivatives, ``dY``
-    (samples x outputs x parameters) and :meth:`contract` for the second derivatives."""
+    (samples x outputs x parameters, a view of ``dYt``: parameters x outputs x samples) and
+    :meth:`contract` for the second derivatives."""
 
-    def __init__(self, N: int, n_out: int, p: int, owner: "WashoutSensitivity", theta: np.ndarray) -> None:
+    def __init__(self, N: int, n_out: int, p: int, owner: "WashoutSensitivity", theta: np.ndarray,
+                 evaluation: _Evaluation | None = None, index: int = 0) -> None:
         self.owner, self.theta = owner, theta
         self.N = N
-        self.Y = np.zeros((N, n_out))
-        self.dY = None
+        self.Y = evaluation.Y[index, :, :N].T.copy() if evaluation is not None else np.zeros((N, n_out))
+        self.dYt = None
         self.p = p
-        self._chains: list[_ChainState] = []
-        self._direct = None
+        self._evaluation, self._index = evaluation, index
+
+    @property
+    def dY(self) -> np.ndarray | None:
+        return None if self.dYt is None else self.dYt.transpose(2, 1, 0)
 
     def contract(self, w: np.ndarray) -> np.ndarray:
         """``sum_k sum_o w[k, o] d2Y[k, o] / dtheta^2`` (parameters x parameters) for weights
         ``w`` (samples x outputs)."""
-        H = np.zeros((self.p, self.p))
-        N = self.N
-        wv = np.zeros(self.owner._offsets[-1])
-        nz = np.flatnonzero(np.any(w != 0, axis=1))
-        last = int(nz[-1]) if len(nz) else 0  # no weight after this sample
-        for cs in self._chains:
-            # terms of the output matrix' first derivatives
-            wdC = np.tensordot(w, cs.dC, ([1], [1]))  # (N, q, n)
-            cross = np.tensordot(wdC, cs.S, ([0, 2], [0, 2]))
-            loc = cross + cross.T
-            M_Phi = np.zeros((cs.x.shape[1],) * 2)
-            M_Gam = np.zeros((cs.x.shape[1], cs.U.shape[1]))
-            if N > 1:
-                # adjoint: lam_j = sum_{k>j} (Phi^T)^(k-1-j) C^T w_k, j < N-1 (the recursion backwards)
-                a = w @ cs.C
-                lam = cs.rec.run(a[last::-1], transpose=True)[1:][::-1]  # lam_0 .. lam_{last-1}
-                S, x, U = cs.S[:last], cs.x[:last], cs.U[:last]
-                ldP = np.tensordot(lam, cs.dPhi, ([1], [1]))  # lam_j^T Phi_i: (last, q, n)
-                sec = np.tensordot(ldP, S, ([0, 2], [0, 2]))
-                loc += sec + sec.T
-                M_Phi, M_Gam = lam.T @ x, lam.T @ U
-            # weights on the second derivatives of Phi, Gamma and C
-            o = self.owner._offsets[cs.index]
-            wv[o:o + M_Phi.size + M_Gam.size + cs.C.size] = np.concatenate(
-                [M_Phi.ravel(order="F"), M_Gam.ravel(order="F"), (w.T @ cs.x).ravel(order="F")])
-            idx = np.array(cs.params)
-            H[np.ix_(idx, idx)] += loc
-        if self._direct is not None:
-            wv[self.owner._offsets[-2]:] = (w.T @ self._direct).ravel(order="F")  # feed-through D
-        if self._chains or self._direct is not None:
-            H += np.asarray(self.owner._hessian(self.theta, wv).full())
-        return H
+        return self.owner.contract([self], [w])
