@@ -46,6 +46,12 @@ thr^2: the schedule moves a parameter between trims only where that buys a clear
 perceived fidelity (docs/tuning.md, "Robust tuning over the envelope")."""
 
 
+ACCEPTABLE_VIOLATION = 1e-7
+"""Largest constraint violation at which IPOPT may stop at an "acceptable" point of the envelope
+problem (IPOPT's own default, 1e-2, let the robust solve from set C stop at infeasible points);
+the settings' ``constr_viol_tol`` when given."""
+
+
 @dataclass(frozen=True)
 class EnvelopeTrim:
     """One trim of an envelope tuning problem: speed [kt], weight [-], and optionally its own
@@ -193,6 +199,10 @@ class EnvelopeProblem:
         p_sym = ca.MX.sym("p", 0, 1)
         self._objective = ca.Function("envelope_f", [X], [f])
         opts = dict(self.settings.ipopt_options())
+        # an "acceptable" stop must satisfy the constraints as a converged one does: the tuner
+        # rejects a set that violates them, and the robust problem, its objective spanning orders
+        # of magnitude between the starts and the optimum, otherwise stopped at such points
+        opts.setdefault("ipopt.acceptable_constr_viol_tol", opts.get("ipopt.constr_viol_tol", ACCEPTABLE_VIOLATION))
         opts.update({"grad_f": ca.Function("envelope_grad_f", [X, p_sym], [f, grad]),
                      "jac_g": ca.Function("envelope_jac_g", [X, p_sym], [ca.vertcat(*gjs), J]),
                      "hess_lag": ca.Function("envelope_hess_l", [X, p_sym, lam_f, lam_g], [H])})
