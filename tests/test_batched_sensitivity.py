@@ -10,7 +10,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from emdopt.config import get_platform, get_task, get_tuning
+from emdopt.io.config import get_platform, get_task, get_tuning
 from emdopt.tasks import run_task
 from emdopt.tuning.peaks import SIGNALS
 from emdopt.tuning.sensitivity import Recursion, SharedEvaluation, TaskInput, WashoutSensitivity
