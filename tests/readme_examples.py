@@ -7,7 +7,8 @@ A README example is a fenced block preceded by a marker line naming the command 
     ...output...
     ```
 
-``<!-- example: ARGS | lines 1-24 -->`` keeps only those lines of the output (an excerpt). Lines
+``<!-- example: ARGS | lines 1-24 -->`` keeps only those lines of the output (an excerpt;
+several ranges ``lines 1-3,17-28`` keep each, in order). Lines
 starting with ``timing:`` (wall-clock times, the only part of an output that differs between runs)
 are left out. ``python tests/readme_examples.py`` rewrites the blocks in README.md;
 ``--check`` only compares (exit 1 on a difference). tests/test_readme.py runs the check, so an example
@@ -25,13 +26,13 @@ from dataclasses import dataclass
 from pathlib import Path
 
 README = Path(__file__).resolve().parent.parent / "README.md"
-_MARKER = re.compile(r"^<!-- example: (?P<cmd>.+?)(?: \| lines (?P<a>\d+)-(?P<b>\d+))? -->\s*$")
+_MARKER = re.compile(r"^<!-- example: (?P<cmd>.+?)(?: \| lines (?P<ranges>\d+-\d+(?:,\d+-\d+)*))? -->\s*$")
 
 
 @dataclass(frozen=True)
 class Example:
     command: str
-    lines: tuple[int, int] | None
+    lines: tuple[tuple[int, int], ...] | None
     start: int  # index of the first line inside the fence
     end: int  # index of the closing fence
     text: str
@@ -49,12 +50,13 @@ def examples(text: str) -> list[Example]:
         end = next((j for j in range(i + 2, len(rows)) if rows[j].startswith("```")), None)
         if end is None:
             raise ValueError(f"README line {i + 1}: unterminated example block")
-        lines = (int(m["a"]), int(m["b"])) if m["a"] else None
+        lines = (tuple(tuple(int(v) for v in r.split("-")) for r in m["ranges"].split(","))
+                 if m["ranges"] else None)
         out.append(Example(m["cmd"], lines, i + 2, end, "\n".join(rows[i + 2:end])))
     return out
 
 
-def run(command: str, lines: tuple[int, int] | None = None) -> str:
+def run(command: str, lines: tuple[tuple[int, int], ...] | None = None) -> str:
     """The program's output for a README command line (``emdopt ...``), timing lines left out."""
     from emdopt.cli import main
 
@@ -68,7 +70,7 @@ def run(command: str, lines: tuple[int, int] | None = None) -> str:
         raise RuntimeError(f"{command!r} exited with {code}")
     out = [r.rstrip() for r in buf.getvalue().rstrip("\n").split("\n") if not r.startswith("timing:")]
     if lines is not None:
-        out = out[lines[0] - 1:lines[1]]
+        out = [row for a, b in lines for row in out[a - 1:b]]
     return "\n".join(out)
 
 
