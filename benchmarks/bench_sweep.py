@@ -6,6 +6,10 @@ are equal apart from the wall-time column.
 The cases: tunes of the default problem along one short task (mode excitation or collective step)
 on the SRS and the MOOG 6DOF2000E, at 16 margins from 0 to 150 mm.
 
+Every run uses one OpenBLAS thread per process, as ``emdopt sweep`` does (the command line sets
+it, and the local workers and Dask's nanny set it for the workers), so that the serial baseline
+runs as the workers do; an ``OPENBLAS_NUM_THREADS`` already set wins.
+
     python benchmarks/bench_sweep.py [--cases 64] [--json]
 """
 
@@ -19,7 +23,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from emdopt.sweep import TIMING_COLUMNS, load_sweep, run_sweep
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before numpy loads: as the command line runs
+
+from emdopt.sweep import TIMING_COLUMNS, load_sweep, run_sweep  # noqa: E402
 
 
 def sweep_file(folder: Path, cases: int) -> Path:
@@ -74,7 +80,8 @@ def main() -> None:
     base = results[0]
     load = os.getloadavg()
     print(f"{len(sweep.cases)} cases (default tuning along one short task, SRS and MOOG, margins 0-150 mm); "
-          f"{os.cpu_count()} cores, load average {load[0]:.1f} (other processes share them)")
+          f"{os.cpu_count()} cores, load average {load[0]:.1f} (other processes share them); OpenBLAS threads "
+          f"{os.environ.get('OPENBLAS_NUM_THREADS')}")
     print(f"{'run':30s} {'wall [s]':>9s} {'speed-up':>9s} {'overhead/case [ms]':>19s} {'sum of cases [s]':>17s} "
           f"{'failed':>7s} {'table equal':>12s}")
     for r in results:

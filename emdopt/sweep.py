@@ -585,12 +585,19 @@ def run_sweep(sweep: Sweep, out: str | os.PathLike, workers: int | None = None, 
     return SweepResult(ordered, len(todo), len(kept), failed, time.perf_counter() - t0, where)
 
 
+PRELOAD = ("emdopt.sweep", "emdopt.cli", "emdopt.workflows", "emdopt.tuning.tune", "emdopt.tuning.peaks",
+           "emdopt.tuning.sensitivity", "emdopt.perception", "emdopt.motion", "scipy.linalg", "scipy.signal")
+"""Modules the fork server imports once before it forks the local workers (with forkserver), so
+that no worker imports them again: among them ``scipy.signal`` (the recursions' and perception
+filters' ``lfilter``), about a second of import that each worker otherwise paid on its first case."""
+
+
 def _context():
     import multiprocessing as mp
 
     if "forkserver" in mp.get_all_start_methods():
         ctx = mp.get_context("forkserver")
-        ctx.set_forkserver_preload(["emdopt.sweep", "emdopt.tuning.tune", "emdopt.cli"])
+        ctx.set_forkserver_preload(list(PRELOAD))
         return ctx
     return mp.get_context("spawn")
 
