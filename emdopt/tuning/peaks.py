@@ -226,6 +226,13 @@ class NumericPeaks:
                                           np.array(row_of), np.array(starts),
                                           np.array([self.peaks[n].smooth for n in rows]),
                                           np.flatnonzero(cols < N_OUT), np.flatnonzero(cols >= N_OUT), onehot))
+        # the outputs whose derivatives the constraints and the task cost use (the pose for the legs)
+        used = {int(c) for gr in self.groups for c in gr.cols if c < N_OUT}
+        if self.geometry is not None:
+            used |= {0, 1, 2}
+        if task_cost is not None:
+            used |= set(task_cost.cols)
+        self._outputs = tuple(sorted(used))
         self._key: bytes | None = None
         self._order = -1
         self._cost = self._cost_gradient = None  # (the point's results, value / gradient)
@@ -238,7 +245,7 @@ class NumericPeaks:
         self.evaluations += 1
         order = 2 if order >= 1 else 0  # the Hessian nearly always follows the Jacobian at a point
         known = key == self._key  # the peaks here are known from a values-only call (a trial point)
-        res = self.sens.evaluate(theta, self.tasks, order)
+        res = self.sens.evaluate(theta, self.tasks, order, self._outputs)
         for t, r in enumerate(res):
             if known:
                 r.S = self._res[t].S

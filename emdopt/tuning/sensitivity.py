@@ -451,19 +451,23 @@ class WashoutSensitivity:
             k += sz
         return out if order else [x for v in out for x in (v, None)]
 
-    def evaluate(self, theta: np.ndarray, tasks: Sequence[TaskInput], order: int = 2) -> list["TaskSensitivity"]:
+    def evaluate(self, theta: np.ndarray, tasks: Sequence[TaskInput], order: int = 2,
+                 outputs: Sequence[int] | None = None) -> list["TaskSensitivity"]:
         """Outputs along each task (order 0), with gradients (order 1) and the means to contract
-        their second derivatives (order 2, :meth:`contract`). Every task runs in the same
-        recursions (:class:`TaskBatch`); with a :class:`SharedEvaluation`, every task of its
-        members."""
+        their second derivatives (order 2, :meth:`contract`). Tasks of similar length run in the
+        same recursions (:func:`pack`); with a :class:`SharedEvaluation`, with the tasks of its
+        other members. ``outputs`` (indices): the outputs whose derivatives are needed (default
+        all); the others' derivatives are left zero."""
         theta = np.asarray(theta, dtype=float).ravel()
+        rows = None if outputs is None else tuple(sorted(set(int(o) for o in outputs)))
         if self._group is not None:
-            out = self._group.evaluate(self, theta, tasks, order)
+            out = self._group.evaluate(self, theta, tasks, order, rows)
             if out is not None:
                 return out
-        return self._evaluate(theta, tasks, order)
+        return self._evaluate(theta, tasks, order, rows)
 
-    def _evaluate(self, theta: np.ndarray, tasks: Sequence[TaskInput], order: int) -> list["TaskSensitivity"]:
+    def _evaluate(self, theta: np.ndarray, tasks: Sequence[TaskInput], order: int,
+                  rows: tuple[int, ...] | None = None) -> list["TaskSensitivity"]:
         groups = self._packed(tasks)
         mats = self._unpack(theta, order)
         key = (theta.tobytes(), tuple(id(t) for t in tasks))
@@ -478,15 +482,17 @@ class WashoutSensitivity:
             ev = _Evaluation(self, theta, batch, Y)
             res = [TaskSensitivity(N, self.n_out, self.p, self, theta, ev, t) for t, N in enumerate(batch.lengths)]
             if order:
-                self._derivatives_along(mats, batch, chains, ev, res, order)
+                self._derivatives_along(mats, batch, chains, ev, res, order, rows)
             for i, r in zip(idx, res):
                 results[i] = r
         return results
 
     def _derivatives_along(self, mats: list, batch: TaskBatch, chains: list, ev: "_Evaluation",
-                           results: list, order: int) -> None:
+                           results: list, order: int, rows: tuple[int, ...] | None = None) -> None:
         nT, N = len(batch.tasks), batch.N
         dY = np.zeros((nT, self.p, self.n_out, N))  # time last: each parameter's block is contiguous
+        some = rows is not None and len(rows) < self.n_out
+        sel = list(rows) if some else slice(None)
         for c, (chain, (rec, Cz, z, Uc)) in enumerate(zip(self.chains, chains)):
             q = len(chain.params)
             if not q:
@@ -497,7 +503,11 @@ class WashoutSensitivity:
             dPz, dGz, dCz = Q.T @ dPhi @ Q, Q.T @ dGam, dC @ Q  # (q, n, n), (q, n, m), (q, r, n)
             # forcing of the first-order sensitivities, tasks x q x n x samples, then the states
             S = rec.solve(dPz @ z[:, None] + dGz @ Uc[:, None])
-            dY[:, chain.params] += dCz @ z[:, None] + Cz @ S  # tasks x q x outputs x samples
+            d = dCz[:, sel] @ z[:, None] + Cz[sel] @ S  # tasks x q x outputs x samples
+            if some:
+                dY[np.ix_(range(nT), chain.params, rows)] += d
+            else:
+                dY[:, chain.params] += d
             if order >= 2:
                 ev.chains.append(_ChainState(c, chain.params, rec, Cz, dPz, dCz, z, S, Uc))
         if self._D_params:
@@ -533,6 +543,11 @@ class WashoutSensitivity:
         return H
 
 
+def _covers(have: tuple[int, ...] | None, want: tuple[int, ...] | None) -> bool:
+    """Whether derivatives of the outputs ``have`` (None: all) include those of ``want``."""
+    return have is None or (want is not None and set(want) <= set(have))
+
+
 class SharedEvaluation:
     """Washout sensitivities of several problems that are always evaluated at the same point (the
     trims of a robust envelope problem: one set for all): the first member's request at a point
@@ -562,19 +577,28 @@ class SharedEvaluation:
             self._ranges[id(sens)] = (len(self.tasks), len(self.tasks) + len(tasks), tasks)
             self.tasks += tasks
             sens._group = self
-        self._last = None  # (point, order, results)
+        self._last = None  # (point, order, results, output rows)
+        self._rows: dict[int, tuple[int, ...] | None] = {}
 
     def evaluate(self, member: WashoutSensitivity, theta: np.ndarray, tasks: Sequence[TaskInput],
-                 order: int) -> list["TaskSensitivity"] | None:
-        """The member's results at ``theta`` (None for tasks it was not registered with)."""
+                 order: int, rows: tuple[int, ...] | None = None) -> list["TaskSensitivity"] | None:
+        """The member's results at ``theta`` (None for tasks it was not registered with); the
+        derivatives of the outputs ``rows`` (None: all) any member asked for."""
         lo, hi, own = self._ranges[id(member)]
         if len(tasks) != len(own) or any(a is not b for a, b in zip(tasks, own)):
             return None
+        self._rows[id(member)] = rows
+        wanted = self._wanted()
         key = theta.tobytes()
         last = self._last
-        if last is None or last[0] != key or last[1] < order:
-            last = self._last = (key, order, self.leader._evaluate(theta, self.tasks, order))
+        if last is None or last[0] != key or last[1] < order or not _covers(last[3], wanted):
+            last = self._last = (key, order, self.leader._evaluate(theta, self.tasks, order, wanted), wanted)
         return last[2][lo:hi]
+
+    def _wanted(self) -> tuple[int, ...] | None:
+        if any(r is None for r in self._rows.values()):
+            return None
+        return tuple(sorted(set().union(*self._rows.values())))
 
 
 @dataclass
@@ -612,29 +636,35 @@ class _Evaluation:
         wv = np.zeros(owner._offsets[-1]) if own else wv
         nz = np.flatnonzero(np.any(W != 0, axis=(0, 1)))
         last = int(nz[-1]) if len(nz) else 0  # no weight after this sample in any task
+        live = np.flatnonzero(np.any(W != 0, axis=(0, 2)))  # outputs with weight
+        Wl = W[:, live]
+        T = W.shape[0]
         for cs in self.chains:
             Q = cs.rec.Q
-            n = Q.shape[0]
-            Sa, za, Ua = cs.S[lo:hi, ..., :N], cs.z[lo:hi, :, :N], cs.U[lo:hi, :, :N]
-            # terms of the output matrix' first derivatives: sum_k w_k^T C_i S_l,k
-            wdC = cs.dCz.transpose(0, 2, 1) @ W[:, None]  # (tasks, q, n, N)
-            cross = np.tensordot(wdC, Sa, ([0, 2, 3], [0, 2, 3]))
+            n, q = Q.shape[0], len(cs.params)
+            S2 = cs.S[lo:hi, ..., :N].reshape(T, q * n, N)
+            za, Ua = cs.z[lo:hi, :, :N], cs.U[lo:hi, :, :N]
+            # terms of the output matrix' first derivatives: sum_k w_k^T C_i S_l,k, by way of
+            # G[r, l, n] = sum_k w_k[r] S_l,k[n]
+            G = (Wl @ S2.transpose(0, 2, 1)).sum(axis=0).reshape(len(live), q, n)
+            cross = np.einsum("irn,rln->il", cs.dCz[:, live], G)
             loc = cross + cross.T
             M_Phi = np.zeros((n, n))
             M_Gam = np.zeros((n, cs.U.shape[1]))
             if last > 0:
                 # adjoint: lam_j = sum_{k>j} (Phi^T)^(k-1-j) C^T w_k, j < last (the recursion backwards)
-                a = cs.Cz.T @ W[:, :, last::-1]  # (tasks, n, last + 1), Schur coordinates, reversed
+                a = cs.Cz[live].T @ Wl[:, :, last::-1]  # (tasks, n, last + 1), Schur coordinates, reversed
                 lam = cs.rec.solve(a, transpose=True)[:, :, :0:-1]  # lam_0 .. lam_{last-1}
-                S, z, U = Sa[..., :last], za[..., :last], Ua[..., :last]
-                ldP = cs.dPz.transpose(0, 2, 1) @ lam[:, None]  # Phi_i^T lam_j: (tasks, q, n, last)
-                sec = np.tensordot(ldP, S, ([0, 2, 3], [0, 2, 3]))
+                # sum_j lam_j^T Phi_i S_l,j by way of G2[n, l, m] = sum_j lam_j[n] S_l,j[m]
+                G2 = (lam @ S2[..., :last].transpose(0, 2, 1)).sum(axis=0).reshape(n, q, n)
+                sec = np.einsum("inm,nlm->il", cs.dPz, G2)
                 loc += sec + sec.T
-                M_Phi = Q @ np.tensordot(lam, z, ([0, 2], [0, 2])) @ Q.T
-                M_Gam = Q @ np.tensordot(lam, U, ([0, 2], [0, 2]))
+                M_Phi = Q @ np.tensordot(lam, za[..., :last], ([0, 2], [0, 2])) @ Q.T
+                M_Gam = Q @ np.tensordot(lam, Ua[..., :last], ([0, 2], [0, 2]))
             # weights on the second derivatives of Phi, Gamma and C
             o = owner._offsets[cs.index]
-            wC = np.tensordot(W, za, ([0, 2], [0, 2])) @ Q.T  # sum_k w_k x_k^T (outputs x states)
+            wC = np.zeros((W.shape[1], n))
+            wC[live] = np.tensordot(Wl, za, ([0, 2], [0, 2])) @ Q.T  # sum_k w_k x_k^T (outputs x states)
             wv[o:o + M_Phi.size + M_Gam.size + wC.size] += np.concatenate(
                 [M_Phi.ravel(order="F"), M_Gam.ravel(order="F"), wC.ravel(order="F")])
             idx = np.array(cs.params)
