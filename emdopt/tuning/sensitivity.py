@@ -17,7 +17,8 @@ computed exactly, but numerically:
 - the chain's states obey ``x' = Phi x + Gamma u`` and their forward sensitivities
   ``S_i' = Phi S_i + (Phi_i x + Gamma_i u)``: linear recursions with a known forcing, run in the
   coordinates of the real Schur form of ``Phi`` (quasi-triangular), one first- or second-order
-  recursion per block by ``scipy.signal.lfilter``, so that no Python loop runs over the samples;
+  recursion per block, each a banded triangular solve (LAPACK ``dtbtrs``), so that no Python loop
+  runs over the samples;
 - second derivatives are only ever needed contracted with weights (the Hessian of the
   Lagrangian), so they come from one adjoint (the same recursion backwards, with ``Phi^T``) and the
   forcing of the second-order sensitivities, ``Phi_i S_l + Phi_l S_i + Phi_il x + Gamma_il u``,
@@ -185,7 +186,7 @@ class TaskInput:
 class Recursion:
     """``z_{k+1} = Phi z_k + f_k``, ``z_0 = 0``, for any forcing, in the coordinates of the real
     Schur form ``Phi = Q T Q^T`` (T quasi-triangular): block by block, each a first-order recursion
-    (a real eigenvalue) or a second-order one (a complex pair), run by ``scipy.signal.lfilter``.
+    (a real eigenvalue) or a second-order one (a complex pair), each a banded triangular solve.
 
     :meth:`run` takes and returns arrays in the original coordinates with time first;
     :meth:`solve` runs in place on arrays already in Schur coordinates with time last (the layout
@@ -221,37 +222,52 @@ class Recursion:
 
     def solve(self, w: np.ndarray, transpose: bool = False) -> np.ndarray:
         """In place: the forcing ``w`` (... x n x time, Schur coordinates, time last) becomes the
-        states of ``z_{k+1} = T z_k + w_k`` (``T^T`` with ``transpose``), ``z_0 = 0``; returns ``w``."""
-        from scipy.signal import lfilter  # scipy.signal costs ~1 s of import: only when a recursion runs
+        states of ``z_{k+1} = T z_k + w_k`` (``T^T`` with ``transpose``), ``z_0 = 0``; returns ``w``.
 
-        n = self.n
+        Each block's recursion over the samples is a banded unit lower-triangular system (the
+        states ``z_1 .. z_N`` against the forcing ``w_0 .. w_(N-1)``; for a pair, its two states
+        interleaved), solved by LAPACK's ``dtbtrs`` for every leading index at once: the same
+        multiply-adds as the recursion, in compiled code."""
+        from scipy.linalg.lapack import dtbtrs
+
+        n, N = self.n, w.shape[-1]
+        lead = w.shape[:-2]
+        M = int(np.prod(lead, dtype=int))
+        if N == 0 or M == 0:
+            return w
         T = self.T.T if transpose else self.T
         order = range(len(self.blocks)) if transpose else range(len(self.blocks) - 1, -1, -1)
-        for b in order:
-            a, size = self.blocks[b]
-            den = self._filters[b]
+        for bl in order:
+            a, size = self.blocks[bl]
             if transpose:
                 h = w[..., a:a + size, :] + T[a:a + size, :a] @ w[..., :a, :] if a > 0 else w[..., a:a + size, :]
             else:
                 e = a + size
                 h = w[..., a:e, :] + T[a:e, e:] @ w[..., e:, :] if e < n else w[..., a:e, :]
             if size == 1:
-                w[..., a:a + 1, :] = lfilter(_DELAY, den, h, axis=-1)
-                continue
-            (b11, b12), (b21, b22) = T[a:a + 2, a:a + 2]
-            h1, h2 = h[..., 0, :], h[..., 1, :]
-            x = np.zeros(h.shape)
-            # (zI - B)^-1 = [[z - b22, b12], [b21, z - b11]] / det(zI - B), in powers of 1/z
-            x[..., 0, 1:] = h1[..., :-1]
-            x[..., 1, 1:] = h2[..., :-1]
-            x[..., 0, 2:] += -b22 * h1[..., :-2] + b12 * h2[..., :-2]
-            x[..., 1, 2:] += b21 * h1[..., :-2] - b11 * h2[..., :-2]
-            w[..., a:a + 2, :] = lfilter(_ONE, den, x, axis=-1)
+                ab = np.empty((2, N))
+                ab[0], ab[1] = 1.0, -T[a, a]
+                rhs = np.array(h, order="C").reshape(M, N)
+            else:
+                (b11, b12), (b21, b22) = T[a:a + 2, a:a + 2]
+                ab = np.empty((4, 2 * N))
+                ab[0] = 1.0
+                ab[1, 0::2], ab[2, 0::2], ab[3, 0::2] = 0.0, -b11, -b21
+                ab[1, 1::2], ab[2, 1::2], ab[3, 1::2] = -b12, -b22, 0.0
+                rhs = np.empty((M, N, 2))
+                rhs[..., 0] = h[..., 0, :].reshape(M, N)
+                rhs[..., 1] = h[..., 1, :].reshape(M, N)
+                rhs = rhs.reshape(M, 2 * N)
+            x, info = dtbtrs(ab, rhs.T, uplo="L", trans="N", diag="U", overwrite_b=1)
+            if info != 0:
+                raise RuntimeError(f"Recursion: LAPACK dtbtrs returned {info}")
+            z = x.T.reshape((M, N, size))  # z_1 .. z_N of each state of the block
+            for c in range(size):
+                w[..., a + c, 0] = 0.0
+                w[..., a + c, 1:] = z[:, :-1, c].reshape(lead + (N - 1,))
         return w
 
 
-_DELAY = np.array([0.0, 1.0])
-_ONE = np.array([1.0])
 
 
 _BUILT: dict = {}
