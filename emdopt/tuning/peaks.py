@@ -180,6 +180,13 @@ class NumericPeaks:
                                           np.array(row_of), np.array(starts),
                                           np.array([self.peaks[n].smooth for n in rows]),
                                           np.flatnonzero(cols < self.n_out), np.flatnonzero(cols >= self.n_out), onehot))
+        # the outputs whose derivatives the constraints and the task cost use (the pose for the legs)
+        used = {int(c) for gr in self.groups for c in gr.cols if c < self.n_out}
+        if self.n_limited:
+            used |= set(range(self.n_out)[self._pose]) if isinstance(self._pose, slice) else {int(i) for i in self._pose}
+        if task_cost is not None:
+            used |= set(task_cost.cols)
+        self._outputs = tuple(sorted(used))
         self._key: bytes | None = None
         self._order = -1
         self._cost = self._cost_gradient = None  # (the point's results, value / gradient)
@@ -192,7 +199,7 @@ class NumericPeaks:
         self.evaluations += 1
         order = 2 if order >= 1 else 0  # the Hessian nearly always follows the Jacobian at a point
         known = key == self._key  # the peaks here are known from a values-only call (a trial point)
-        res = self.sens.evaluate(theta, self.tasks, order)
+        res = self.sens.evaluate(theta, self.tasks, order, self._outputs)
         for t, r in enumerate(res):
             if known:
                 r.S = self._res[t].S
