@@ -196,3 +196,11 @@ def test_cli_two_trims_json(tmp_path, capsys):
     assert doc["trims"]["20"]["sets"]["optimised"]["params"] == doc["trims"]["80"]["sets"]["optimised"]["params"]
     text = envelope_table(doc)  # the table the command prints, from the same record
     assert "20 kt (weight 1; tasks accel-decel, mode-excitation)" in text and "every trim" in text
+
+
+def test_a_trim_the_vehicle_lacks_names_the_trims_key(capsys):
+    """The shipped envelope (0 .. 160 kt) on a vehicle with trim points at 80 and 100 kt only: one
+    line naming the tuning file's trims key and the vehicle's trim points, exit 2."""
+    assert main(["tune", "--tuning", "envelope", "--vehicle", "c172x-6dof", "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "envelope.yaml:" in err[0] and ": trims: " in err[0] and "available: 100, 80 kt" in err[0]

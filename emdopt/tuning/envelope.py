@@ -455,9 +455,14 @@ def envelope_cases(config: EnvelopeConfig, vehicle, *, scas: bool | None = None,
     from ..tasks import run_task
     from ..vehicle import build_model
 
+    from ..errors import ConfigError
+
     out = []
     for tr in config.trims:
-        model = build_model(vehicle, tr.trim_kt, scas=scas)
+        try:
+            model = build_model(vehicle, tr.trim_kt, scas=scas)
+        except ConfigError as exc:  # a trim of the file the vehicle has no model at
+            raise ConfigError(f"{config.where('trims')}: {exc}") from None
         notes = [model.note] if model.note else []
         chosen, note = tuning_tasks(vehicle, model.trim_kt, tr.tasks or config.tasks, tasks)
         if note:
