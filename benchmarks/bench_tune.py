@@ -92,7 +92,7 @@ def main() -> None:
         if args.json:
             print(json.dumps({"long_tasks": rows}))
         return
-    envelope = envelope_against_single(args.repeat)
+    envelope = envelope_against_single(args.repeat) if not args.perceived_only else None
     if args.envelope_only:
         if args.json:
             print(json.dumps({"envelope_vs_single": envelope}))
