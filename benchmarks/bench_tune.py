@@ -289,18 +289,23 @@ def envelope_against_single(repeat: int) -> dict:
             walls.append(time.perf_counter() - t0)
         out[name] = {"solve_s": float(np.median([r_.solve_time_s for r_ in recs])), "build_s": build,
                      "iterations": recs[-1].iterations, "status": recs[-1].status, "constraints": prob.n_constraints,
+                     "ms_per_iteration": 1e3 * float(np.median([r_.solve_time_s for r_ in recs])) / max(recs[-1].iterations, 1),
+                     "solve_cost": recs[-1].cost,
                      "tune_wall_s": float(np.median(walls)), "tune_solves": len(r.starts), "tune_cost": r.cost}
     b, e = out["single trim, 20 kt (baseline)"], out["robust, 4 trims"]
     print(f"Robust tuning over the envelope: CH-47 at {', '.join(f'{c.trim_kt:g}' for c in cases)} kt, SRS, the tasks of "
           f"configs/tuning/envelope.yaml (100 Hz), one IPOPT solve from set C (median of {repeat}), and the whole tune "
           f"(median of {max(1, repeat // 2)})")
-    print(f"{'problem':<32}{'constr.':>8}{'build [s]':>10}{'solve [s]':>10}{'iter.':>7}{'tune [s]':>10}{'solves':>8}"
-          f"{'tune cost':>11}  status")
+    print(f"{'problem':<32}{'constr.':>8}{'build [s]':>10}{'solve [s]':>10}{'iter.':>7}{'ms/iter.':>9}"
+          f"{'solve cost':>11}{'tune [s]':>10}{'solves':>8}{'tune cost':>11}  status")
     for name, r in out.items():
         print(f"{name:<32}{r['constraints']:>8}{r['build_s']:>10.3f}{r['solve_s']:>10.3f}{r['iterations']:>7}"
-              f"{r['tune_wall_s']:>10.2f}{r['tune_solves']:>8}{r['tune_cost']:>11.5g}  {r['status']}")
-    print(f"robust / single: {e['solve_s'] / b['solve_s']:.2f}x per solve, {e['tune_wall_s'] / b['tune_wall_s']:.2f}x "
-          f"whole tune (target: the robust solve under 2 s: {'met' if e['solve_s'] < 2 else 'NOT met'})")
+              f"{r['ms_per_iteration']:>9.1f}{r['solve_cost']:>11.5g}{r['tune_wall_s']:>10.2f}{r['tune_solves']:>8}"
+              f"{r['tune_cost']:>11.5g}  {r['status']}")
+    print(f"robust / single: {e['solve_s'] / b['solve_s']:.2f}x per solve, {e['ms_per_iteration'] / b['ms_per_iteration']:.2f}x "
+          f"per iteration, {e['tune_wall_s'] / b['tune_wall_s']:.2f}x whole tune (target: the robust solve under 2 s: "
+          f"{'met' if e['solve_s'] < 2 else 'NOT met'}; the robust solve's iterations from set C change with "
+          "rounding-level differences of its derivatives: compare ms/iter.)")
     return out
 
 
