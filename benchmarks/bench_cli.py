@@ -5,7 +5,9 @@ fresh process (``python -X importtime`` for the module import).
     python benchmarks/bench_cli.py [--runs N] [--json]
 
 The tune's own ``timing`` (IPOPT solve, NLP build) is read from its JSON, so the rest of the wall
-time -- interpreter start, imports, model, tasks, verification, output -- shows beside it.
+time -- interpreter start, imports, model, tasks, verification, output -- shows beside it; and the
+import time of the heavy modules one tune process loads (``-X importtime``: scipy.signal, which
+imports scipy.stats, costs about half a second and is not needed by the tuner's numerics).
 """
 
 from __future__ import annotations
@@ -49,6 +51,25 @@ def top_level_import_us(statement: str) -> int:
     return total
 
 
+HEAVY = ("scipy.signal", "scipy.stats", "scipy.linalg", "casadi", "numpy", "matplotlib", "control")
+
+
+def tune_imports_us() -> dict[str, int]:
+    """Import time [us] of each package of :data:`HEAVY` one tune process loads: the largest
+    cumulative entry of the package or its submodules (scipy's lazy loading lists scipy.signal
+    under its submodules)."""
+    out = subprocess.run([sys.executable, "-X", "importtime", *TUNE], capture_output=True, text=True, env=_env())
+    found = {}
+    for line in out.stderr.splitlines():
+        if line.startswith("import time:") and "cumulative" not in line:
+            _, cumulative, name = line.split("|")
+            name = name.strip()
+            for pkg in HEAVY:
+                if name == pkg or name.startswith(pkg + "."):
+                    found[pkg] = max(found.get(pkg, 0), int(cumulative))
+    return found
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=5, help="tune processes (default 5)")
@@ -58,6 +79,7 @@ def main() -> None:
     parser_us = top_level_import_us("import emdopt.cli; emdopt.cli.build_parser()")
     lib_us = top_level_import_us("import emdopt")
     runs = [tune_once() for _ in range(args.runs)]
+    heavy = tune_imports_us()
     walls = [w for w, _ in runs]
     solve = [t["solve_s"] for _, t in runs]
     build = [t["build_s"] for _, t in runs]
@@ -65,7 +87,8 @@ def main() -> None:
            "import_emdopt_s": lib_us / 1e6, "import_emdopt_cli_s": cli_us / 1e6,
            "build_parser_s": parser_us / 1e6,
            "tune_wall_median_s": statistics.median(walls), "tune_wall_s": walls,
-           "tune_solve_median_s": statistics.median(solve), "tune_build_median_s": statistics.median(build)}
+           "tune_solve_median_s": statistics.median(solve), "tune_build_median_s": statistics.median(build),
+           "tune_imports_s": {k: v / 1e6 for k, v in heavy.items()}}
     if args.json:
         print(json.dumps(doc, indent=2))
         return
@@ -76,6 +99,9 @@ def main() -> None:
     print(f"emdopt tune --vehicle ch47, {args.runs} processes: median wall {doc['tune_wall_median_s']:.2f} s "
           f"(min {min(walls):.2f}, max {max(walls):.2f}); IPOPT solving {doc['tune_solve_median_s']:.2f} s, "
           f"NLP building {doc['tune_build_median_s']:.2f} s (medians)")
+    print("  modules one tune process imports (cumulative, -X importtime): "
+          + (", ".join(f"{k} {1000 * v:.0f} ms" for k, v in sorted(doc["tune_imports_s"].items(), key=lambda kv: -kv[1]))
+             or "none of " + ", ".join(HEAVY)))
 
 
 if __name__ == "__main__":
