@@ -586,10 +586,10 @@ def run_sweep(sweep: Sweep, out: str | os.PathLike, workers: int | None = None, 
 
 
 PRELOAD = ("emdopt.sweep", "emdopt.cli", "emdopt.workflows", "emdopt.tuning.tune", "emdopt.tuning.peaks",
-           "emdopt.tuning.sensitivity", "emdopt.perception", "emdopt.motion", "scipy.linalg", "scipy.signal")
+           "emdopt.tuning.sensitivity", "emdopt.perception", "emdopt.motion", "scipy.linalg")
 """Modules the fork server imports once before it forks the local workers (with forkserver), so
-that no worker imports them again: among them ``scipy.signal`` (the recursions' and perception
-filters' ``lfilter``), about a second of import that each worker otherwise paid on its first case."""
+that no worker imports them again on its first case. Only what a case needs: the tuner's path no
+longer loads ``scipy.signal`` (about half a second), so neither does the fork server."""
 
 
 def _context():

@@ -898,7 +898,7 @@ def tune(vehicle=None, tuning="default", *, trim_kt: float | None = None, scas: 
 
     from .errors import ConfigError
 
-    config = tuning if type(tuning).__name__ == "TuningConfig" else load_tuning(tuning)
+    config = _obj(tuning, load_tuning)
     if overrides:
         known = {f.name for f in dataclasses.fields(config)}
         bad = sorted(set(overrides) - known)
@@ -910,8 +910,8 @@ def tune(vehicle=None, tuning="default", *, trim_kt: float | None = None, scas: 
     vehicle, model = tuning_vehicle(config, vehicle, trim_kt, scas)
     if platform is None:
         platform = from_file(config, "platform", load_platform, config.platform)
-    elif type(platform).__name__ not in ("HexapodPlatform", "BoxPlatform"):
-        platform = load_platform(platform)
+    else:
+        platform = _obj(platform, load_platform)
     if margin_m is not None:
         config = dataclasses.replace(config, margin_m=check_margin(margin_m, platform, "margin_m"))
     out = tune_model(vehicle, model, config, platform, tasks, mode, band, progress)

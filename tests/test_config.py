@@ -193,3 +193,21 @@ def test_tuning_channels_switch_off():
         cfg = load_tuning(p)
     assert cfg.structure.surge_order == 0 and not cfg.structure.tilt
     assert not any(k.startswith(("surge.", "tilt.")) for k in cfg.free)
+
+
+def test_parsed_documents_are_kept_but_never_shared(tmp_path):
+    """load_yaml keeps what it parsed: the same file again gives an equal document that is not the
+    same object (a caller's change does not leak into the next load), and a changed file is read anew,
+    line numbers included."""
+    from emdopt.io.config import load_yaml
+
+    f = tmp_path / "a.yaml"
+    f.write_text("name: a\nvalues: [1, 2]\n")
+    first = load_yaml(f)
+    first["values"].append(3)
+    second = load_yaml(f)
+    assert second == {"name": "a", "values": [1, 2]} and second is not first
+    assert second.lines == first.lines
+    f.write_text("\nname: b\nvalues: [1, 2]\n")
+    third = load_yaml(f)
+    assert third["name"] == "b" and third.lines["name"] == 2

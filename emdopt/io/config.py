@@ -136,11 +136,17 @@ def load_yaml(path: str | os.PathLike) -> Any:
         :data:`MAX_BYTES`, not UTF-8, not valid YAML, nested deeper than :data:`MAX_DEPTH`, or has
         a key that is a list or mapping, a duplicate key, or a value YAML cannot convert.
     """
+    import copy
+
     path = Path(path)
     text = _read_config_text(path)
     name = _short(path, 200)
+    key = (str(path), text)
+    hit = _PARSED.get(key)
+    if hit is not None:
+        return copy.deepcopy(hit)
     try:
-        return yaml.load(text, Loader=_Loader)
+        doc = yaml.load(text, Loader=_Loader)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f":{mark.line + 1}" if mark is not None else ""
@@ -148,6 +154,18 @@ def load_yaml(path: str | os.PathLike) -> Any:
         raise ConfigError(f"{name}{where}: invalid YAML: {problem}") from None
     except RecursionError:
         raise ConfigError(f"{name}: invalid YAML: nested too deeply") from None
+    while len(_PARSED) >= PARSED_MAX:
+        _PARSED.pop(next(iter(_PARSED)))
+    _PARSED[key] = doc
+    return copy.deepcopy(doc)
+
+
+PARSED_MAX = 64
+"""Parsed documents kept by :func:`load_yaml`, keyed by path and text (a changed file is parsed
+again): a sweep's cases read the same dozen files, and parsing one takes tens of milliseconds
+against one for a copy."""
+
+_PARSED: dict = {}
 
 
 class Checker:

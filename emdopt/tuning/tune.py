@@ -900,6 +900,16 @@ def least_motion(config: TuningConfig) -> dict[str, float]:
     return out
 
 
+SAME_OPTIMUM = 1e-3
+"""Two solutions of a round are the same optimum when their costs agree to :data:`SAME_COST`
+(relative) and no parameter differs by more than this fraction of its bound range (IPOPT's
+tolerance leaves a flat optimum's parameters that loose); a round with more tasks starts once
+from each distinct one."""
+
+SAME_COST = 1e-5
+"""Relative cost difference below which two solutions may be the same optimum (:data:`SAME_OPTIMUM`)."""
+
+
 def tune(config: TuningConfig, modes: Sequence[tuple[Eigenmode, float]], platform,
          histories: Sequence[TaskHistory], baselines: Mapping[str, Washout],
          settings: SolverSettings | None = None, name: str = "optimised",
@@ -909,7 +919,8 @@ def tune(config: TuningConfig, modes: Sequence[tuple[Eigenmode, float]], platfor
 
     Tasks are exchanged: the NLP first holds only the task with the fewest samples; the solution is
     re-simulated on every task by the plain simulator, and the tasks it violates join the NLP,
-    which is rebuilt and solved again. A solution of the smaller problem that satisfies every task
+    which is rebuilt and solved again, from each distinct optimum of the smaller problem (the first
+    round starts from every start point). A solution of the smaller problem that satisfies every task
     is a solution of the whole problem (it is optimal for a relaxation and feasible for the
     original), so this only saves work (``exchange=False`` puts every task in the NLP from the
     start). The perceived task term of the cost always covers every task. Limits that slip between the NLP's samples on a task it
@@ -938,6 +949,7 @@ def tune(config: TuningConfig, modes: Sequence[tuple[Eigenmode, float]], platfor
     active = ([int(np.argmin(samples))] if histories else []) if exchange else list(range(len(histories)))
     problem = None
     new_set = True
+    optima: list = []  # the last solved round's distinct optima (label of their start, x)
     for rnd in range(1, max_rounds + len(histories) + 1):
         if new_set:
             problem = TuningProblem(config, modes, platform, [histories[i] for i in active], settings,
@@ -952,7 +964,14 @@ def tune(config: TuningConfig, modes: Sequence[tuple[Eigenmode, float]], platfor
             all_starts.append(StartRecord("fixed", status, 0, problem.cost(x_best), 0.0, problem.violation(x_best)))
         else:
             results = []
-            starts = start_points(config, baselines) if new_set else [("previous round", x_best)]
+            if not new_set:
+                starts = [("previous round", x_best)]
+            elif optima:
+                # a larger task set: from each distinct optimum of the smaller problem (the published
+                # sets' basins there), not again from every start point
+                starts = [(f"round {rnd - 1} optimum from {label}", x) for label, x in optima]
+            else:
+                starts = start_points(config, baselines)
             for k, (label, x0) in enumerate(starts, 1):
                 x, rec = problem.solve(x0, label, margin_m=margin, tilt_scale=tilt_scale)
                 t_solve += rec.solve_time_s
@@ -976,6 +995,13 @@ def tune(config: TuningConfig, modes: Sequence[tuple[Eigenmode, float]], platfor
                     results.append((rec.cost, 0, x, rec))
             if not results:
                 _explain_failure(config, platform, [histories[i] for i in active], all_starts, config.margin_m)
+            span = np.maximum(problem.ubx - problem.lbx, 1e-12)
+            optima = []
+            for c, _, x, rec in sorted(results, key=lambda r: (round(r[0], 12), r[1])):
+                if all(abs(c - cy) > SAME_COST * max(1.0, abs(c)) or np.max(np.abs(x - y) / span) > SAME_OPTIMUM
+                       for _, y, cy in optima):
+                    optima.append((rec.label, x, c))
+            optima = [(label, x) for label, x, _ in optima]
             cost, _, x_best, best = min(results, key=lambda r: (round(r[0], 12), r[1]))
             status, iters = best.status, best.iterations
         washout = Washout(name=name, structure=config.structure, params=problem.params(x_best),
