@@ -392,7 +392,7 @@ class TuningProblem:
     formulation : {"numeric", "symbolic"}, optional
         How the workspace constraints and their exact derivatives are computed (default: the
         settings'): ``numeric`` by the sensitivity recursions of :mod:`emdopt.tuning.sensitivity`, run in
-        Schur coordinates by ``lfilter`` and handed to IPOPT as CasADi callbacks; ``symbolic`` as one CasADi
+        Schur coordinates as banded triangular solves and handed to IPOPT as CasADi callbacks; ``symbolic`` as one CasADi
         expression over every sample, differentiated by CasADi (slow to build and to evaluate
         on long tasks; kept as the reference the numeric one is checked against).
     perception : PerceptionModel, optional
