@@ -1,7 +1,9 @@
 """A 64-case sweep serially (the baseline), on two local worker processes and on a two-worker Dask
 LocalCluster (loopback), in one run: wall time, speed-up against serial, and the overhead per case
 (workers x wall time less the cases' own wall time, per case), with a check that the three tables
-are equal apart from the wall-time column.
+are equal apart from the wall-time column. Last, the machine's own ceiling for two processes: the
+same fixed work alone and two copies at once (on a shared virtual machine two cores need not give
+twice the throughput), so that the speed-up can be read against what the machine allows.
 
 The cases: tunes of the default problem along one short task (mode excitation or collective step)
 on the SRS and the MOOG 6DOF2000E, at 16 margins from 0 to 150 mm.
@@ -36,6 +38,40 @@ def sweep_file(folder: Path, cases: int) -> Path:
     f = folder / "bench.yaml"
     f.write_text(text)
     return f
+
+
+def _burn(n: int) -> float:
+    """A fixed amount of work like a case's (a Python loop and small matrix products); its time [s]."""
+    import numpy as np
+
+    t0 = time.perf_counter()
+    s = 0.0
+    for i in range(n):
+        s += i * 0.5
+    a = np.random.default_rng(0).standard_normal((100, 100))
+    for _ in range(n // 10_000):
+        a = a @ a.T / 100
+    return time.perf_counter() - t0
+
+
+def machine_ceiling(n: int = 20_000_000, repeat: int = 3) -> tuple[float, float, float]:
+    """The machine's own limit on a two-process speed-up: the same work in one process, then in
+    two processes at once (the sweep's process context). Returns (time alone [s], wall of two at
+    once [s], ceiling = 2 x alone / together), medians of ``repeat``."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    from emdopt.sweep import _context
+
+    alone, both = [], []
+    with ProcessPoolExecutor(max_workers=2, mp_context=_context()) as pool:
+        list(pool.map(_burn, [1000, 1000]))  # both workers up before timing
+        for _ in range(repeat):
+            alone.append(pool.submit(_burn, n).result())
+            t0 = time.perf_counter()
+            list(pool.map(_burn, [n, n]))
+            both.append(time.perf_counter() - t0)
+    a, b = sorted(alone)[repeat // 2], sorted(both)[repeat // 2]
+    return a, b, 2 * a / b
 
 
 def table(folder: Path) -> list[dict]:
@@ -78,6 +114,7 @@ def main() -> None:
                             "cluster_start_s": t_up, "case_time_s": busy,
                             "overhead_per_case_s": (n * wall - busy) / len(res.rows), "table": table(out)})
     base = results[0]
+    alone, together, ceiling = machine_ceiling()
     load = os.getloadavg()
     print(f"{len(sweep.cases)} cases (default tuning along one short task, SRS and MOOG, margins 0-150 mm); "
           f"{os.cpu_count()} cores, load average {load[0]:.1f} (other processes share them); OpenBLAS threads "
@@ -92,8 +129,12 @@ def main() -> None:
     if any(r["cluster_start_s"] for r in results):
         print("Dask cluster start (not in its wall time): "
               + ", ".join(f"{r['cluster_start_s']:.2f} s" for r in results if r["cluster_start_s"]))
+    print(f"machine: the same fixed work (a Python loop, small matrix products) takes {alone:.2f} s in one process "
+          f"and {together:.2f} s in two at once, so two processes on this machine reach at most {ceiling:.2f}x "
+          f"(the sweep's local workers: {results[1]['speed_up'] / ceiling:.0%} of that)")
     if args.json:
-        print(json.dumps([{k: v for k, v in r.items() if k != "table"} for r in results]))
+        print(json.dumps([{k: v for k, v in r.items() if k != "table"} for r in results]
+                         + [{"machine_alone_s": alone, "machine_two_at_once_s": together, "machine_ceiling": ceiling}]))
 
 
 if __name__ == "__main__":
