@@ -159,20 +159,29 @@ def _write_outputs(out, doc, result, sets, motions, mode, platform, histories, c
     return files
 
 
-def _six_axis_rows(doc, recs, on_bound) -> list[list[str]]:
-    """Rows of a six-axis tuning's table: the lateral parameters, the distortion of all six cues,
-    the perceived distortion in all six cues and each set's tuning cost."""
-    from ..washout import LATERAL_PARAMETERS, SIX_AXIS_CUES, SYMBOLS, unit_of
+def _parameter_rows(names, values, on_bound) -> list[list[str]]:
+    """One row per parameter some set has: its symbol and unit, each set's value, the optimised
+    one marked when it sits on a bound."""
+    from ..washout import SYMBOLS, unit_of
 
     rows = []
-    for p in LATERAL_PARAMETERS:
-        vals = [r["lateral_params"].get(p) for r in recs]
+    for p in names:
+        vals = [v.get(p) for v in values]
         if all(v is None for v in vals):
             continue
         cells = [fmt(v, ".3f") for v in vals]
         if p in on_bound:
             cells[0] += f" ({on_bound[p]})"
         rows.append([f"{SYMBOLS[p]} [{unit_of(p)}]"] + cells)
+    return rows
+
+
+def _six_axis_rows(doc, recs, on_bound) -> list[list[str]]:
+    """Rows of a six-axis tuning's table: the lateral parameters, the distortion of all six cues,
+    the perceived distortion in all six cues and each set's tuning cost."""
+    from ..washout import LATERAL_PARAMETERS, SIX_AXIS_CUES
+
+    rows = _parameter_rows(LATERAL_PARAMETERS, [r["lateral_params"] for r in recs], on_bound)
     for c in SIX_AXIS_CUES:
         rows.append([f"{c} gain [-]"] + [fmt(r["distortion"][c]["gain"], ".3f") for r in recs])
         rows.append([f"{c} phase [deg]"] + [fmt(r["distortion"][c]["phase_deg"], ".1f") for r in recs])
@@ -195,7 +204,7 @@ def _six_axis_rows(doc, recs, on_bound) -> list[list[str]]:
 
 def _print_table(doc, sets, probes) -> None:
     from ..platform import margin_text
-    from ..washout import PARAMETERS, SYMBOLS, unit_of
+    from ..washout import PARAMETERS
 
     names = list(sets)
     recs = [doc[doc["set"]]] + [doc["baselines"][n] for n in names[1:]]
@@ -205,15 +214,7 @@ def _print_table(doc, sets, probes) -> None:
           f"zeta = {m['zeta']:.3f}; platform {doc['platform']}, tasks {', '.join(doc['tasks'])}, "
           f"margin {margin_text(doc['margin_m'])} (stroke used is of the limits less that margin)")
     on_bound = {b["parameter"]: b["bound"] for b in doc["active_bounds"]}
-    rows = []
-    for p in PARAMETERS:
-        vals = [r["params"].get(p) for r in recs]
-        if all(v is None for v in vals):
-            continue
-        cells = [fmt(v, ".3f") for v in vals]
-        if p in on_bound:
-            cells[0] += f" ({on_bound[p]})"
-        rows.append([f"{SYMBOLS[p]} [{unit_of(p)}]"] + cells)
+    rows = _parameter_rows(PARAMETERS, [r["params"] for r in recs], on_bound)
     if six:
         rows += _six_axis_rows(doc, recs, on_bound)
     else:
