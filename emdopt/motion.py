@@ -104,6 +104,16 @@ def _check_discretisation(washout: Washout, dt: float, six_axis: bool = False) -
                       f"{culprit} = {params[culprit]:g}{unit}, far outside the range of a motion-cueing filter")
 
 
+def _linear_states(Ad: np.ndarray, Bd: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """States (samples x n) of ``x_{k+1} = Ad x_k + Bd u_k`` from rest, every sample at once
+    (the real-Schur recursion of :class:`emdopt.tuning.sensitivity.Recursion`)."""
+    if Ad.shape[0] == 0:
+        return np.zeros((u.shape[0], 0))
+    from .tuning.sensitivity import Recursion
+
+    return Recursion(Ad).run(u @ Bd.T)
+
+
 def simulate_washout(washout: Washout, history: TaskHistory, rate_limit: bool = True) -> MotionHistory:
     """Run the CWA along a task.
 
@@ -139,12 +149,9 @@ def simulate_washout(washout: Washout, history: TaskHistory, rate_limit: bool = 
     lim = np.zeros(N)
     limited = False
     if "theta_tc_raw" not in names:
-        # no tilt coordination: the washout is linear
+        # no tilt coordination: the washout is linear, every sample at once
         Ad, Bd = zoh(ss.A, ss.B, dt)
-        x = np.zeros(n)
-        for k in range(N):
-            Y[k] = ss.C @ x + ss.D @ u_v[k]
-            x = Ad @ x + Bd @ u_v[k]
+        Y = _linear_states(Ad, Bd, u_v) @ ss.C.T + u_v @ ss.D.T
     else:
         # Steps on which the limiter is inactive use the unsplit washout, exact for the linear CWA;
         # steps on which it acts feed the limited tilt angle and rate (held over the step) to the
@@ -154,12 +161,22 @@ def simulate_washout(washout: Washout, history: TaskHistory, rate_limit: bool = 
         Ad_s, Bd_s = zoh(ss.A, ss.B, dt)
         i_raw, i_rate = names.index("theta_tc_raw"), names.index("q_tc_raw")
         max_step = washout.tilt_rate_limit * dt
-        x = np.zeros(n)
+        # Until the limiter first acts the run is the unsplit washout's linear response, computed
+        # over those samples at once; from that step on, sample by sample.
+        X = _linear_states(Ad, Bd, u_v)
+        raw_lin = X @ ss.C[i_raw]
+        over = np.flatnonzero(np.abs(np.diff(raw_lin)) > max_step) if rate_limit else np.zeros(0, dtype=int)
+        k0 = int(over[0]) if over.size else N - 1
+        rate_lin = X[:k0] @ ss.C[i_rate]
+        inp_lin = np.concatenate([u_v[:k0], raw_lin[:k0, None], rate_lin[:, None]], axis=1)
+        Y[:k0] = X[:k0] @ ss.C.T + inp_lin @ ss.D.T
+        raw[:k0] = lim[:k0] = raw_lin[:k0]
+        x = X[k0].copy()
         tracking = True
         rate = 0.0
-        for k in range(N):
+        for k in range(k0, N):
             raw[k] = ss.C[i_raw] @ x  # strictly proper: no feed-through
-            if k == 0:
+            if k == k0:
                 lim[k] = raw[k]
             if tracking:
                 rate = ss.C[i_rate] @ x

@@ -606,25 +606,38 @@ def fly_speed_profile(model: LinearModel, v_ref: np.ndarray, dt: float,
     n_steps = len(v_ref)
     Ad, Bd = discrete if discrete is not None else zoh(model.A, model.B, dt)
     ground, climb, v_trim = _kinematics(model)
-    x = np.zeros((n_steps, model.n_states))
-    u = np.zeros((n_steps, Bd.shape[1]))
     a_ref = np.gradient(v_ref, dt)
     x_eq1, u_eq1 = equilibrium(model, 1.0)  # linear in the speed change
     x_acc, u_acc = accelerating(model)
     idx = pilot_inputs(model)
     K = np.zeros((Bd.shape[1], model.n_states + 2))
     K[idx] = _pilot_gain(Ad, Bd[:, idx], ground, climb, dt, lateral=_lateral_rows(model))
-    dv0 = v_ref[0] - v_trim
-    x[0] = x_eq1 * dv0
-    e_x = h = 0.0
-    for k in range(n_steps):
-        dv = v_ref[k] - v_trim
-        err = np.concatenate([x[k] - x_eq1 * dv - x_acc * a_ref[k], [e_x, h]])
-        u[k] = u_eq1 * dv + u_acc * a_ref[k] - K @ err
-        if k + 1 < n_steps:
-            e_x += dt * (ground @ x[k] - dv)
-            h += dt * (climb @ x[k])
-            x[k + 1] = Ad @ x[k] + Bd @ u[k]
+    dv = v_ref - v_trim
+    dv0 = dv[0]
+    # The closed loop is linear in the augmented state s = (x, distance error, height): with the
+    # feed-forward x_ff = x_e dv + x_a a, u_ff = u_e dv + u_a a, the control is
+    # u = u_ff - K (s - (x_ff, 0, 0)), and s_{k+1} = A_cl s_k + f_k, run over every sample at once
+    # (tests/test_tasks.py checks it against the step-by-step loop).
+    n = model.n_states
+    x_ff = np.outer(dv, x_eq1) + np.outer(a_ref, x_acc)
+    u_ff = np.outer(dv, u_eq1) + np.outer(a_ref, u_acc)
+    A_cl = np.zeros((n + 2, n + 2))
+    A_cl[:n] = -Bd @ K
+    A_cl[:n, :n] += Ad
+    A_cl[n, :n], A_cl[n, n] = dt * ground, 1.0
+    A_cl[n + 1, :n], A_cl[n + 1, n + 1] = dt * climb, 1.0
+    f = np.zeros((n_steps, n + 2))
+    f[:, :n] = (u_ff + x_ff @ K[:, :n].T) @ Bd.T
+    f[:, n] = -dt * dv
+    s0 = np.zeros(n + 2)
+    s0[:n] = x_eq1 * dv0
+    f[0] += A_cl @ s0  # the recursion starts at rest: the start state enters as the first forcing
+    from .tuning.sensitivity import Recursion
+
+    s = Recursion(A_cl).run(f)
+    s[0] = s0
+    x = s[:, :n]
+    u = u_ff - (s - np.concatenate([x_ff, np.zeros((n_steps, 2))], axis=1)) @ K.T
     return x, u, model.C @ (x_eq1 * dv0) + model.D @ (u_eq1 * dv0)
 
 

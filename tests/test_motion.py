@@ -90,3 +90,64 @@ def test_task_from_trim_is_not_shifted(washouts, model20):
     assert h.start_outputs is None and np.max(np.abs(h.outputs[0])) > 0
     m = simulate_washout(washouts["emd-ch47"], h)
     np.testing.assert_array_equal(m.vehicle, h.outputs)
+
+
+def _stepwise(washout, history, rate_limit=True):
+    """The longitudinal washout with its tilt-rate limiter stepped sample by sample from the first
+    step (the independent reference of simulate_washout, which runs the samples before the limiter
+    first acts all at once): felt cues, pose x and the limited tilt angle."""
+    from emdopt.lti import zoh
+
+    dt, u_v = history.dt, history.washout_input
+    ss = washout.state_space(split_rate_limit=True)
+    names = ss.outputs
+    Ad, Bd = zoh(washout.state_space().A, washout.state_space().B, dt)
+    Ad_s, Bd_s = zoh(ss.A, ss.B, dt)
+    i_raw, i_rate = names.index("theta_tc_raw"), names.index("q_tc_raw")
+    max_step = washout.tilt_rate_limit * dt
+    N = len(history.t)
+    Y, lim = np.zeros((N, len(names))), np.zeros(N)
+    x, tracking, rate = np.zeros(ss.A.shape[0]), True, 0.0
+    for k in range(N):
+        raw = ss.C[i_raw] @ x
+        if k == 0:
+            lim[k] = raw
+        if tracking:
+            rate = ss.C[i_rate] @ x
+        inp = np.concatenate([u_v[k], [lim[k], rate]])
+        Y[k] = ss.C @ x + ss.D @ inp
+        if k + 1 == N:
+            break
+        x_full = Ad @ x + Bd @ u_v[k]
+        step = ss.C[i_raw] @ x_full - lim[k]
+        if tracking and (not rate_limit or abs(step) <= max_step):
+            x, lim[k + 1] = x_full, lim[k] + step
+            continue
+        x = Ad_s @ x + Bd_s @ inp
+        if rate_limit and abs(step) > max_step:
+            lim[k + 1], rate, tracking = lim[k] + np.sign(step) * max_step, np.sign(step) * washout.tilt_rate_limit, False
+        else:
+            lim[k + 1], tracking = lim[k] + step, True
+    col = {nm: Y[:, i] for i, nm in enumerate(names)}
+    return np.stack([col["q_s"], col["fx_s"], col["fz_s"]], axis=1), col["x_s"], lim
+
+
+@pytest.mark.parametrize("name", ["emd-ch47", "desdemona", "stoev"])
+@pytest.mark.parametrize("limit_deg_s", [3.0, 0.3, 0.05])
+def test_simulation_equals_the_step_by_step_limiter(model20, name, limit_deg_s):
+    """Along the accel-decel, with the limiter inactive, active on some steps or on most: the
+    simulator equals the limiter stepped from the first sample, to 1e-10 of each signal's peak."""
+    from dataclasses import replace
+
+    from emdopt.io.config import get_task, get_washout
+    from emdopt.tasks import run_task
+
+    w = replace(get_washout(name), tilt_rate_limit=np.radians(limit_deg_s))
+    h = run_task(get_task("accel-decel"), model20)
+    m = simulate_washout(w, h)
+    felt, x, lim = _stepwise(w, h)
+    np.testing.assert_allclose(m.felt, felt, rtol=0, atol=1e-10 * np.max(np.abs(felt)))
+    np.testing.assert_allclose(m.pose.x, x, rtol=0, atol=1e-10 * np.max(np.abs(x)))
+    np.testing.assert_allclose(m.tilt, lim, rtol=0, atol=1e-10 * max(np.max(np.abs(lim)), 1e-12))
+    # the limiter acts at 0.05 deg/s on the sets that tilt (set C barely tilts along this task)
+    assert m.tilt_rate_limited == (limit_deg_s == 0.05 and name != "emd-ch47")

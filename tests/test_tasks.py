@@ -374,3 +374,52 @@ def test_former_amplitude_key_names_its_replacement(tmp_path):
     f.write_text("name: m\nkind: mode-excitation\nduration_s: 10\nstep_s: 0.01\nparameters:\n  rate: pitch\n")
     with pytest.raises(ConfigError, match=r"parameters\.rate.*expected one of q, p, r, dominant"):
         load_task(f)
+
+
+def _fly_stepwise(model, v_ref, dt):
+    """The accel-decel pilot written step by step (the closed loop as the pilot flies it): the
+    independent reference of the vectorised :func:`fly_speed_profile`."""
+    from emdopt.lti import zoh
+    from emdopt.tasks import _kinematics, _lateral_rows, _pilot_gain, pilot_inputs
+
+    Ad, Bd = zoh(model.A, model.B, dt)
+    ground, climb, v_trim = _kinematics(model)
+    N = len(v_ref)
+    x, u = np.zeros((N, model.n_states)), np.zeros((N, Bd.shape[1]))
+    a_ref = np.gradient(v_ref, dt)
+    x_e, u_e = equilibrium(model, 1.0)
+    x_a, u_a = accelerating(model)
+    idx = pilot_inputs(model)
+    K = np.zeros((Bd.shape[1], model.n_states + 2))
+    K[idx] = _pilot_gain(Ad, Bd[:, idx], ground, climb, dt, lateral=_lateral_rows(model))
+    x[0] = x_e * (v_ref[0] - v_trim)
+    e_x = h = 0.0
+    for k in range(N):
+        dv = v_ref[k] - v_trim
+        u[k] = u_e * dv + u_a * a_ref[k] - K @ np.concatenate([x[k] - x_e * dv - x_a * a_ref[k], [e_x, h]])
+        if k + 1 < N:
+            e_x += dt * (ground @ x[k] - dv)
+            h += dt * (climb @ x[k])
+            x[k + 1] = Ad @ x[k] + Bd @ u[k]
+    return x, u
+
+
+@pytest.mark.parametrize("vehicle, trim, axes, task", [("ch47", 20.0, "longitudinal", "accel-decel"),
+                                                       ("ch47", 80.0, "longitudinal", "accel-decel"),
+                                                       ("ch47", 0.0, "longitudinal", "accel-decel-low-speed"),
+                                                       ("ch47", 20.0, "all", "accel-decel"),
+                                                       ("c172x-6dof", None, "all", "speed-change")])
+def test_speed_change_pilot_equals_the_step_by_step_loop(vehicle, trim, axes, task):
+    """The pilot's closed loop run over every sample at once equals the same loop stepped sample by
+    sample, states and controls, to 1e-9 of their peaks (open-loop unstable models included)."""
+    from emdopt.io.config import get_vehicle
+    from emdopt.tasks import speeds, trim_ground_speed_kt
+
+    model = build_model(get_vehicle(vehicle), trim, axes=axes)
+    tk = get_task(task)
+    t = np.arange(int(round(tk.duration_s / tk.step_s)) + 1) * tk.step_s
+    v_ref = _speed_profile(tk, t, trim_ground_speed_kt(model))
+    x, u, _ = fly_speed_profile(model, v_ref, tk.step_s)
+    xs, us = _fly_stepwise(model, v_ref, tk.step_s)
+    np.testing.assert_allclose(x, xs, rtol=0, atol=1e-9 * np.max(np.abs(xs)))
+    np.testing.assert_allclose(u, us, rtol=0, atol=1e-9 * np.max(np.abs(us)))
