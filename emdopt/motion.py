@@ -114,6 +114,80 @@ def _linear_states(Ad: np.ndarray, Bd: np.ndarray, u: np.ndarray) -> np.ndarray:
     return Recursion(Ad).run(u @ Bd.T)
 
 
+def _tilt_loops(washout: Washout, names) -> list[tuple[str, str, float]]:
+    """The tilt loops of a split realisation (outputs ``names``), in the order of its extra inputs:
+    (angle, rate, rate limit [rad/s]) for pitch and, in six axes, roll tilt coordination."""
+    return [(angle, rate, limit) for angle, rate, limit in
+            (("theta_tc", "q_tc", washout.tilt_rate_limit), ("phi_tc", "p_tc", washout.roll_tilt_rate_limit))
+            if f"{angle}_raw" in names]
+
+
+def _run_limited(ss, full, loops, u_v: np.ndarray, dt: float, rate_limit: bool):
+    """The washout along the inputs ``u_v`` (samples x inputs) with each tilt loop's rate limited.
+
+    Steps on which no limiter acts use the unsplit washout ``full``, exact for the linear CWA; steps
+    on which one acts feed the limited tilt angles and rates (held over the step) to the rest of
+    the washout through the split realisation ``ss``; both share their states. Until a limiter
+    first acts the run is the unsplit washout's linear response, computed over those samples at
+    once; from that step on, sample by sample.
+
+    Returns
+    -------
+    Y : ndarray (N, outputs of ``ss``)
+    raw, lim : ndarray (N, loops)
+        Each loop's unlimited and limited tilt angle [rad].
+    limited : ndarray (loops,) of bool
+        Whether each loop's limiter acted.
+    """
+    N, K = u_v.shape[0], len(loops)
+    names = ss.outputs
+    i_raw = [names.index(f"{a}_raw") for a, _, _ in loops]
+    i_rate = [names.index(f"{r}_raw") for _, r, _ in loops]
+    limits = np.array([lim for _, _, lim in loops])
+    max_step = limits * dt
+    # without a tilt loop the split realisation is the washout itself
+    Ad, Bd = zoh(full.A, full.B, dt) if K else zoh(ss.A, ss.B, dt)
+    X = _linear_states(Ad, Bd, u_v)
+    raw_lin = X @ ss.C[i_raw].T  # strictly proper: no feed-through
+    over = (np.abs(np.diff(raw_lin, axis=0)) > max_step).any(axis=1) if rate_limit and K else np.zeros(0, bool)
+    k0 = int(np.argmax(over)) if over.any() else N - 1
+    rate_lin = X[:k0] @ ss.C[i_rate].T
+    inp = np.concatenate([u_v[:k0], np.stack([raw_lin[:k0], rate_lin], axis=2).reshape(k0, 2 * K)], axis=1)
+    Y = np.zeros((N, len(names)))
+    Y[:k0] = X[:k0] @ ss.C.T + inp @ ss.D.T
+    raw = np.zeros((N, K))
+    lim = np.zeros((N, K))
+    raw[:k0] = lim[:k0] = raw_lin[:k0]
+    limited = np.zeros(K, dtype=bool)
+    tracking = np.ones(K, dtype=bool)
+    rate = np.zeros(K)
+    Ad_s, Bd_s = zoh(ss.A, ss.B, dt)
+    x = X[k0].copy()
+    for k in range(k0, N):
+        raw[k] = ss.C[i_raw] @ x
+        if k == k0:
+            lim[k] = raw[k]
+        rate[tracking] = (ss.C[i_rate] @ x)[tracking]
+        inp = np.concatenate([u_v[k], np.column_stack([lim[k], rate]).ravel()])
+        Y[k] = ss.C @ x + ss.D @ inp
+        if k + 1 == N:
+            break
+        x_full = Ad @ x + Bd @ u_v[k]
+        raw_next = ss.C[i_raw] @ x_full
+        step = raw_next - lim[k]
+        over = rate_limit & (np.abs(step) > max_step)
+        if np.all(tracking) and not np.any(over):
+            x = x_full
+            lim[k + 1] = raw_next
+            continue
+        x = Ad_s @ x + Bd_s @ inp
+        limited |= over
+        lim[k + 1] = np.where(over, lim[k] + np.sign(step) * max_step, raw_next)
+        rate = np.where(over, np.sign(step) * limits, rate)
+        tracking = ~over
+    return Y, raw, lim, limited
+
+
 def simulate_washout(washout: Washout, history: TaskHistory, rate_limit: bool = True) -> MotionHistory:
     """Run the CWA along a task.
 
@@ -142,64 +216,11 @@ def simulate_washout(washout: Washout, history: TaskHistory, rate_limit: bool = 
     _check_discretisation(washout, dt)
     ss = washout.state_space(split_rate_limit=True)
     names = ss.outputs
-    n = ss.A.shape[0]
-    N = len(t)
-    Y = np.zeros((N, len(names)))
-    raw = np.zeros(N)
-    lim = np.zeros(N)
-    limited = False
-    if "theta_tc_raw" not in names:
-        # no tilt coordination: the washout is linear, every sample at once
-        Ad, Bd = zoh(ss.A, ss.B, dt)
-        Y = _linear_states(Ad, Bd, u_v) @ ss.C.T + u_v @ ss.D.T
-    else:
-        # Steps on which the limiter is inactive use the unsplit washout, exact for the linear CWA;
-        # steps on which it acts feed the limited tilt angle and rate (held over the step) to the
-        # rest of the washout. Both realisations share their states.
-        full = washout.state_space()
-        Ad, Bd = zoh(full.A, full.B, dt)
-        Ad_s, Bd_s = zoh(ss.A, ss.B, dt)
-        i_raw, i_rate = names.index("theta_tc_raw"), names.index("q_tc_raw")
-        max_step = washout.tilt_rate_limit * dt
-        # Until the limiter first acts the run is the unsplit washout's linear response, computed
-        # over those samples at once; from that step on, sample by sample.
-        X = _linear_states(Ad, Bd, u_v)
-        raw_lin = X @ ss.C[i_raw]
-        over = np.flatnonzero(np.abs(np.diff(raw_lin)) > max_step) if rate_limit else np.zeros(0, dtype=int)
-        k0 = int(over[0]) if over.size else N - 1
-        rate_lin = X[:k0] @ ss.C[i_rate]
-        inp_lin = np.concatenate([u_v[:k0], raw_lin[:k0, None], rate_lin[:, None]], axis=1)
-        Y[:k0] = X[:k0] @ ss.C.T + inp_lin @ ss.D.T
-        raw[:k0] = lim[:k0] = raw_lin[:k0]
-        x = X[k0].copy()
-        tracking = True
-        rate = 0.0
-        for k in range(k0, N):
-            raw[k] = ss.C[i_raw] @ x  # strictly proper: no feed-through
-            if k == k0:
-                lim[k] = raw[k]
-            if tracking:
-                rate = ss.C[i_rate] @ x
-            inp = np.concatenate([u_v[k], [lim[k], rate]])
-            Y[k] = ss.C @ x + ss.D @ inp
-            if k + 1 == N:
-                break
-            x_full = Ad @ x + Bd @ u_v[k]
-            raw_next = ss.C[i_raw] @ x_full
-            step = raw_next - lim[k]
-            if tracking and (not rate_limit or abs(step) <= max_step):
-                x = x_full
-                lim[k + 1] = raw_next
-                continue
-            x = Ad_s @ x + Bd_s @ inp
-            if rate_limit and abs(step) > max_step:
-                limited = True
-                lim[k + 1] = lim[k] + np.sign(step) * max_step
-                rate = np.sign(step) * washout.tilt_rate_limit
-                tracking = False
-            else:
-                lim[k + 1] = raw_next
-                tracking = True
+    Y, raw, lim, limited = _run_limited(ss, washout.state_space(), _tilt_loops(washout, names), u_v, dt, rate_limit)
+    if raw.shape[1]:
+        raw, lim, limited = raw[:, 0], lim[:, 0], bool(limited[0])
+    else:  # no tilt coordination
+        raw, lim, limited = np.zeros(len(t)), np.zeros(len(t)), False
     col = {nm: Y[:, i] for i, nm in enumerate(names)}
     pose = Pose(t=t, x=col["x_s"], z=col["z_s"], theta=col["theta_s"], xd=col["xd_s"], zd=col["zd_s"],
                 thetad=col["q_s"], source=f"washout {washout.name!r} along task {history.name!r}")
@@ -214,49 +235,10 @@ def _simulate_six_axis(washout: Washout, history: TaskHistory, rate_limit: bool)
     t, dt, u_v = history.t, history.dt, history.washout_input
     _check_discretisation(washout, dt, six_axis=True)
     ss = washout.state_space(split_rate_limit=True, six_axis=True)
-    full = washout.state_space(six_axis=True)
     names = ss.outputs
-    n, N = ss.A.shape[0], len(t)
-    Ad, Bd = zoh(full.A, full.B, dt)
-    Ad_s, Bd_s = zoh(ss.A, ss.B, dt)
-    # the tilt loops, in the order of the split realisation's extra inputs
-    loops = [(angle, rate, limit) for angle, rate, limit in
-             (("theta_tc", "q_tc", washout.tilt_rate_limit), ("phi_tc", "p_tc", washout.roll_tilt_rate_limit))
-             if f"{angle}_raw" in names]
-    i_raw = [names.index(f"{a}_raw") for a, _, _ in loops]
-    i_rate = [names.index(f"{r}_raw") for _, r, _ in loops]
-    limits = np.array([lim for _, _, lim in loops])
-    max_step = limits * dt
-    K = len(loops)
-    Y = np.zeros((N, len(names)))
-    raw = np.zeros((N, K))
-    lim = np.zeros((N, K))
-    limited = np.zeros(K, dtype=bool)
-    tracking = np.ones(K, dtype=bool)
-    rate = np.zeros(K)
-    x = np.zeros(n)
-    for k in range(N):
-        raw[k] = ss.C[i_raw] @ x  # strictly proper: no feed-through
-        if k == 0:
-            lim[k] = raw[k]
-        rate[tracking] = (ss.C[i_rate] @ x)[tracking]
-        inp = np.concatenate([u_v[k], np.column_stack([lim[k], rate]).ravel()])
-        Y[k] = ss.C @ x + ss.D @ inp
-        if k + 1 == N:
-            break
-        x_full = Ad @ x + Bd @ u_v[k]
-        raw_next = ss.C[i_raw] @ x_full
-        step = raw_next - lim[k]
-        over = rate_limit & (np.abs(step) > max_step)
-        if np.all(tracking) and not np.any(over):
-            x = x_full
-            lim[k + 1] = raw_next
-            continue
-        x = Ad_s @ x + Bd_s @ inp
-        limited |= over
-        lim[k + 1] = np.where(over, lim[k] + np.sign(step) * max_step, raw_next)
-        rate = np.where(over, np.sign(step) * limits, rate)
-        tracking = ~over
+    N = len(t)
+    loops = _tilt_loops(washout, names)
+    Y, raw, lim, limited = _run_limited(ss, washout.state_space(six_axis=True), loops, u_v, dt, rate_limit)
     col = {nm: Y[:, i] for i, nm in enumerate(names)}
     pose = Pose(t=t, x=col["x_s"], z=col["z_s"], theta=col["theta_s"], xd=col["xd_s"], zd=col["zd_s"],
                 thetad=col["q_s"], source=f"washout {washout.name!r} along task {history.name!r}",
