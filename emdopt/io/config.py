@@ -584,26 +584,18 @@ def load_washout(path: str | os.PathLike) -> Washout:
     params: dict[str, float] = {}
     gain = dict(lo=GAIN_RANGE[0], hi=GAIN_RANGE[1], lo_open=True)
 
-    surge = _enabled(ck, doc, "surge")
-    surge_order = 0
-    if surge is not None:
-        ck.keys(surge, "surge", ["gain", "high_pass"], ["enabled"])
-        params["surge.gain"] = ck.number(surge, "gain", "surge", **gain)
-        surge_order = _high_pass(ck, surge, "surge", "surge", (0, 1, 2, 3), params)
+    def channel(key: str, orders: Sequence[int], optional: bool = False) -> tuple[Mapping | None, int]:
+        """A channel block (``gain`` and ``high_pass``): the block (None when off) and its order."""
+        block = _enabled(ck, doc, key) if (key in doc or not optional) else None
+        if block is None:
+            return None, 0
+        ck.keys(block, key, ["gain", "high_pass"], ["enabled"])
+        params[f"{key}.gain"] = ck.number(block, "gain", key, **gain)
+        return block, _high_pass(ck, block, key, key, orders, params)
 
-    heave = _enabled(ck, doc, "heave")
-    heave_order = 0
-    if heave is not None:
-        ck.keys(heave, "heave", ["gain", "high_pass"], ["enabled"])
-        params["heave.gain"] = ck.number(heave, "gain", "heave", **gain)
-        heave_order = _high_pass(ck, heave, "heave", "heave", (1, 2, 3), params)
-
-    pitch = _enabled(ck, doc, "pitch")
-    if pitch is not None:
-        ck.keys(pitch, "pitch", ["gain", "high_pass"], ["enabled"])
-        params["pitch.gain"] = ck.number(pitch, "gain", "pitch", **gain)
-        if _high_pass(ck, pitch, "pitch", "pitch", (2,), params) != 2:  # pragma: no cover - guarded above
-            ck.fail("pitch.high_pass.order", "must be 2")
+    surge, surge_order = channel("surge", (0, 1, 2, 3))
+    heave, heave_order = channel("heave", (1, 2, 3))
+    pitch, _ = channel("pitch", (2,))
 
     rate_limit = _tilt_block(ck, doc, "tilt_coordination", "tilt", params)
     tilt = rate_limit is not None
@@ -615,19 +607,8 @@ def load_washout(path: str | os.PathLike) -> Washout:
                 ck.line_of(doc, "surge"))
 
     # lateral and directional channels: optional blocks, absent = off
-    roll = _enabled(ck, doc, "roll") if "roll" in doc else None
-    if roll is not None:
-        ck.keys(roll, "roll", ["gain", "high_pass"], ["enabled"])
-        params["roll.gain"] = ck.number(roll, "gain", "roll", **gain)
-        _high_pass(ck, roll, "roll", "roll", (2,), params)
-
-    sway = _enabled(ck, doc, "sway") if "sway" in doc else None
-    sway_order = 0
-    if sway is not None:
-        ck.keys(sway, "sway", ["gain", "high_pass"], ["enabled"])
-        params["sway.gain"] = ck.number(sway, "gain", "sway", **gain)
-        sway_order = _high_pass(ck, sway, "sway", "sway", (0, 1, 2, 3), params)
-
+    roll, _ = channel("roll", (2,), optional=True)
+    sway, sway_order = channel("sway", (0, 1, 2, 3), optional=True)
     roll_rate_limit = _tilt_block(ck, doc, "roll_tilt", "roll_tilt", params)
     roll_tilt = roll_rate_limit is not None
     if roll_tilt and sway is None:
@@ -636,13 +617,7 @@ def load_washout(path: str | os.PathLike) -> Washout:
     if sway is not None and sway_order == 0 and not roll_tilt:
         ck.fail("sway", "has neither a high-pass nor roll tilt coordination; set enabled: false to switch it off",
                 ck.line_of(doc, "sway"))
-
-    yaw = _enabled(ck, doc, "yaw") if "yaw" in doc else None
-    yaw_order = 0
-    if yaw is not None:
-        ck.keys(yaw, "yaw", ["gain", "high_pass"], ["enabled"])
-        params["yaw.gain"] = ck.number(yaw, "gain", "yaw", **gain)
-        yaw_order = _high_pass(ck, yaw, "yaw", "yaw", (1, 2), params)
+    yaw, yaw_order = channel("yaw", (1, 2), optional=True)
 
     structure = WashoutStructure(surge_order=surge_order, heave_order=heave_order, tilt=tilt, pitch=pitch is not None,
                                  sway_order=sway_order, roll_tilt=roll_tilt, roll=roll is not None,
