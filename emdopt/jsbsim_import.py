@@ -29,7 +29,7 @@ import math
 import os
 import tempfile
 from dataclasses import dataclass, field
-from typing import Any, Callable, Iterator, Sequence
+from typing import Any, Callable, Iterator, Mapping, Sequence
 
 import numpy as np
 
@@ -329,16 +329,27 @@ def longitudinal(lin: Linearisation) -> StateSpaceTrimPoint:
     D[2] = B[iw] - xp * B[iq]
     trim = {"u": u0, "w": w0, "theta": th0, "q": q0}
     cond = lin.condition
-    condition = {"calibrated_airspeed_kt": cond.speed_kt, "altitude_ft": cond.altitude_ft,
-                 "flight_path_deg": cond.flight_path_deg, **{k: round(v, 10) for k, v in lin.trim.items()},
-                 "effective_gravity_m_s2": round(g, 10),
-                 "eye_point_from_cg_m": [round(float(v), 10) for v in lin.eye_offset],
-                 "dropped_states": [n for n in lin.x_names if n not in RIGID_BODY],
-                 "jsbsim_rigid_body": {
-                     "states": list(RIGID_BODY), "units": [lin.x_units[lin.x_names.index(n)] for n in RIGID_BODY],
-                     "inputs": list(JSBSIM_INPUTS.values()), "x0": [lin.x(n) for n in RIGID_BODY],
-                     "beta_rad": be, "A": Aj.tolist(), "B": Bj.tolist()}}
+    condition = _condition(lin, g, RIGID_BODY, JSBSIM_INPUTS, Aj, Bj, beta_rad=be)
     return StateSpaceTrimPoint(cond.speed_kt, A, B, C, D, trim, condition)
+
+
+def _condition(lin, g: float, kept: Sequence[str], inputs: Mapping[str, str], Aj: np.ndarray, Bj: np.ndarray,
+               beta_rad: float | None = None) -> dict:
+    """The ``condition`` record of an imported trim point: the flight condition and trim, the
+    effective gravity and eye point, the JSBSim states dropped, and the rigid-body block of
+    JSBSim's own linearisation kept for the cross-check (states ``kept``, ``inputs``)."""
+    cond = lin.condition
+    block = {"states": list(kept), "units": [lin.x_units[lin.x_names.index(nm)] for nm in kept],
+             "inputs": list(inputs.values()), "x0": [lin.x(nm) for nm in kept]}
+    if beta_rad is not None:
+        block["beta_rad"] = beta_rad
+    block.update(A=Aj.tolist(), B=Bj.tolist())
+    return {"calibrated_airspeed_kt": cond.speed_kt, "altitude_ft": cond.altitude_ft,
+            "flight_path_deg": cond.flight_path_deg, **{k: round(v, 10) for k, v in lin.trim.items()},
+            "effective_gravity_m_s2": round(g, 10),
+            "eye_point_from_cg_m": [round(float(v), 10) for v in lin.eye_offset],
+            "dropped_states": [nm for nm in lin.x_names if nm not in kept],
+            "jsbsim_rigid_body": block}
 
 
 def wind_to_body_all(vt_fps: float, alpha: float, beta: float) -> np.ndarray:
@@ -414,16 +425,7 @@ def six_axis(lin: Linearisation) -> StateSpaceTrimPoint:
     D[1], D[2], D[5] = Df[0], Df[2], Df[1]
     trim = {"u": u0, "w": w0, "theta": th0, "q": q0, "v": v0, "p": p0, "r": r0, "phi": ph0}
     cond = lin.condition
-    condition = {"calibrated_airspeed_kt": cond.speed_kt, "altitude_ft": cond.altitude_ft,
-                 "flight_path_deg": cond.flight_path_deg, **{k: round(v, 10) for k, v in lin.trim.items()},
-                 "effective_gravity_m_s2": round(g, 10),
-                 "eye_point_from_cg_m": [round(float(v), 10) for v in lin.eye_offset],
-                 "dropped_states": [nm for nm in lin.x_names if nm not in RIGID_BODY_ALL],
-                 "jsbsim_rigid_body": {
-                     "states": list(RIGID_BODY_ALL),
-                     "units": [lin.x_units[lin.x_names.index(nm)] for nm in RIGID_BODY_ALL],
-                     "inputs": list(JSBSIM_INPUTS_ALL.values()), "x0": [lin.x(nm) for nm in RIGID_BODY_ALL],
-                     "A": Aj.tolist(), "B": Bj.tolist()}}
+    condition = _condition(lin, g, RIGID_BODY_ALL, JSBSIM_INPUTS_ALL, Aj, Bj)
     return StateSpaceTrimPoint(cond.speed_kt, A, B, C, D, trim, condition)
 
 
