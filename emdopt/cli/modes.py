@@ -9,6 +9,14 @@ from ._common import (check_figure_option, add_vehicle_arguments, choose_mode_fr
 from ..workflows import DEFAULT_TASK
 
 
+def _print_choice(modes, choice) -> None:
+    """The mode-choice lines and the unstable modes, after either table."""
+    print("\n".join(mode_choice_lines(choice)))
+    unstable = [m for m in modes if m.eigenvalue.real > 0]
+    if unstable:
+        print(f"unstable: mode {', '.join(str(m.index) for m in unstable)} (positive real part)")
+
+
 def register(sub) -> None:
     p = sub.add_parser("modes", help="eigenmodes of the vehicle (mode table), mode participation over a task",
                        description="Eigenvalues of the vehicle (with its SCAS where it has one) with natural "
@@ -187,10 +195,7 @@ def run(args) -> int:
                  f"candidate ({band[0]:g}-{band[1]:g} rad/s)"], rows))
     print("dominant states: components of at least 15 % of the largest, in reference magnitudes "
           "(u, w 1 m/s; theta 1 deg; q 1 deg/s)")
-    print("\n".join(mode_choice_lines(choice)))
-    unstable = [m for m in modes if m.eigenvalue.real > 0]
-    if unstable:
-        print(f"unstable: mode {', '.join(str(m.index) for m in unstable)} (positive real part)")
+    _print_choice(modes, choice)
     if want_mpf:
         print()
         print(f"Mode participation over task {task.name} ({history.t[-1] - history.t[0]:g} s, from the simulated "
@@ -229,8 +234,5 @@ def _six_axis_text(vehicle, model, modes, choice, scas) -> int:
     print(f"names and energy shares: {MODE_NAMING_RULE}")
     print("dominant states: components of at least 15 % of the largest, in reference magnitudes "
           "(u, v, w 1 m/s; theta, phi 1 deg; p, q, r 1 deg/s)")
-    print("\n".join(mode_choice_lines(choice)))
-    unstable = [m for m in modes if m.eigenvalue.real > 0]
-    if unstable:
-        print(f"unstable: mode {', '.join(str(m.index) for m in unstable)} (positive real part)")
+    _print_choice(modes, choice)
     return 0

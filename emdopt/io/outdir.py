@@ -166,6 +166,17 @@ def _check_name(path: Path, option: str) -> None:
         raise ConfigError(f"{option} {_short(text)}: a file name is longer than {limit} bytes")
 
 
+def _stat(path: Path, option: str) -> os.stat_result | None:
+    """``os.stat`` of an output path: None when it does not exist yet, any other failure a
+    one-line :class:`ConfigError` naming the option."""
+    try:
+        return os.stat(path)
+    except FileNotFoundError:
+        return None
+    except OSError as exc:
+        raise ConfigError(f"{option} {_short(path)}: {exc.strerror or exc}") from None
+
+
 def check_output_folder(path: str | os.PathLike, option: str = "--out") -> Path:
     """Check, before the work starts, that ``path`` can become an output folder.
 
@@ -190,12 +201,9 @@ def check_output_folder(path: str | os.PathLike, option: str = "--out") -> Path:
     _check_name(shown, option)
     path = Path(os.path.abspath(shown))
     _check_parent(path, option, shown)
-    try:
-        st = os.stat(path)
-    except FileNotFoundError:
+    st = _stat(path, option)
+    if st is None:
         return path
-    except OSError as exc:
-        raise ConfigError(f"{option} {_short(path)}: {exc.strerror or exc}") from None
     if not stat.S_ISDIR(st.st_mode):
         raise ConfigError(f"{option} {_short(path)}: exists and is not a folder")
     try:
@@ -251,12 +259,9 @@ def check_output_file(path: str | os.PathLike, option: str = "--plot",
             raise ConfigError(f"{option} {_short(path)}: unsupported file extension {found} "
                               f"(expected one of {', '.join('.' + e for e in allowed)})")
     _check_parent(Path(os.path.abspath(path)), option, path)
-    try:
-        st = os.stat(path)
-    except FileNotFoundError:
+    st = _stat(path, option)
+    if st is None:
         return path
-    except OSError as exc:
-        raise ConfigError(f"{option} {_short(path)}: {exc.strerror or exc}") from None
     if stat.S_ISDIR(st.st_mode):
         raise ConfigError(f"{option} {_short(path)}: is a folder, expected a file name")
     if not stat.S_ISREG(st.st_mode):
