@@ -157,6 +157,7 @@ class NumericPeaks:
         cols = [signals.index(nm) for nm in platform.pose_signals(six_axis)]
         contiguous = bool(cols) and cols == list(range(cols[0], cols[0] + len(cols)))
         self._pose = slice(cols[0], cols[0] + len(cols)) if contiguous else np.array(cols, dtype=int)
+        self._pose_cols = cols  # the same columns as a list
         self.n_signals = self.n_out + self.n_limited
         self.h = step
         self.p = sensitivity.p
@@ -183,7 +184,7 @@ class NumericPeaks:
         # the outputs whose derivatives the constraints and the task cost use (the pose for the legs)
         used = {int(c) for gr in self.groups for c in gr.cols if c < self.n_out}
         if self.n_limited:
-            used |= set(range(self.n_out)[self._pose]) if isinstance(self._pose, slice) else {int(i) for i in self._pose}
+            used |= set(self._pose_cols)
         if task_cost is not None:
             used |= set(task_cost.cols)
         self._outputs = tuple(sorted(used))
@@ -297,7 +298,7 @@ class NumericPeaks:
         weights = [np.zeros((r.N, self.n_signals)) for r in self._res]
         if self.task_cost is not None and sigma:
             H += self.task_cost.hessian(self._res, sigma, weights)
-        k = len(range(self.n_out)[self._pose]) if isinstance(self._pose, slice) else len(self._pose)
+        k = len(self._pose_cols)
         pose = [np.zeros((r.N, k, k)) if r.legs is not None else None for r in self._res]
         for gr, pi, dV in zip(self.groups, self._pi, self._dV):
             m = mu[gr.rows]

@@ -45,7 +45,7 @@ from ..perception import DEFAULT_PERCEPTION, PEAK_PITCH_RATE, PerceptionModel, p
 from ..platform import WorkspaceUsage, room_m, workspace_usage
 from ..tasks import TaskHistory
 from .sensitivity import WashoutSensitivity, discrete, norm_bound
-from ..washout import (ALL_PARAMETERS, CUES, SIX_AXIS_CUES, SIX_AXIS_INPUTS, SIX_AXIS_OUTPUTS, Washout,
+from ..washout import (ALL_PARAMETERS, CUES, INPUTS, SIX_AXIS_CUES, SIX_AXIS_INPUTS, SIX_AXIS_OUTPUTS, Washout,
                        WashoutStructure, state_space, unit_of)
 
 _CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
@@ -284,14 +284,6 @@ def tuning_cost(washout: Washout, config: TuningConfig, modes: Sequence[tuple[Ei
     return wm * modal + wt * task
 
 
-def _six_axis_sensitivity() -> bool:
-    """:class:`emdopt.tuning.sensitivity.WashoutSensitivity` takes the six washout inputs (an
-    ``inputs`` argument): the numeric formulation can then run six-axis problems."""
-    import inspect
-
-    return "inputs" in inspect.signature(WashoutSensitivity).parameters
-
-
 class _Callback(ca.Callback):
     """A CasADi function evaluated in Python (dense inputs and outputs)."""
 
@@ -413,10 +405,6 @@ class TuningProblem:
         if formulation not in ("numeric", "symbolic"):
             raise ValueError(f"formulation must be 'numeric' or 'symbolic', not {formulation!r}")
         six = self.six_axis = config.six_axis
-        if six and formulation == "numeric" and not _six_axis_sensitivity():
-            # the sensitivity recursions (emdopt.tuning.sensitivity) take the three longitudinal
-            # washout inputs only: a six-axis problem is differentiated by CasADi meanwhile
-            formulation = "symbolic"
         if config.cost not in COSTS:
             raise ValueError(f"cost must be one of {', '.join(COSTS)}, not {config.cost!r}")
         self.config = config
@@ -528,9 +516,8 @@ class TuningProblem:
                 nlp = {"x": P, "f": f, "g": ca.vertcat(g, gfid)}
                 self.solver = ca.nlpsol("tune", "ipopt", nlp, self.settings.ipopt_options())
         else:
-            six_inputs = {"inputs": SIX_AXIS_INPUTS} if six else {}
             sens = WashoutSensitivity(config.structure, params, P, config.step_s, signals_of(six), (self.lbx, self.ubx),
-                                      **six_inputs)
+                                      SIX_AXIS_INPUTS if six else INPUTS)
             self.numeric = NumericPeaks(sens, inputs[:max(n_con, n_cost)], self.peaks, platform, config.step_s,
                                         self.task_term, six_axis=six)
             num = self.numeric
