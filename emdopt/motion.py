@@ -106,10 +106,10 @@ def _check_discretisation(washout: Washout, dt: float, six_axis: bool = False) -
 
 def _linear_states(Ad: np.ndarray, Bd: np.ndarray, u: np.ndarray) -> np.ndarray:
     """States (samples x n) of ``x_{k+1} = Ad x_k + Bd u_k`` from rest, every sample at once
-    (the real-Schur recursion of :class:`emdopt.tuning.sensitivity.Recursion`)."""
+    (the real-Schur recursion of :class:`emdopt.lti.Recursion`)."""
     if Ad.shape[0] == 0:
         return np.zeros((u.shape[0], 0))
-    from .tuning.sensitivity import Recursion
+    from .lti import Recursion
 
     return Recursion(Ad).run(u @ Bd.T)
 

@@ -262,7 +262,7 @@ class PerceptionFilter:
                  hold: str = DEFAULT_HOLD) -> None:
         from scipy import linalg
 
-        from .tuning.sensitivity import Recursion
+        from .lti import Recursion
 
         if hold not in HOLDS:
             raise ValueError(f"hold must be one of {', '.join(HOLDS)}, found {hold!r}")

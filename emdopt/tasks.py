@@ -632,7 +632,7 @@ def fly_speed_profile(model: LinearModel, v_ref: np.ndarray, dt: float,
     s0 = np.zeros(n + 2)
     s0[:n] = x_eq1 * dv0
     f[0] += A_cl @ s0  # the recursion starts at rest: the start state enters as the first forcing
-    from .tuning.sensitivity import Recursion
+    from .lti import Recursion
 
     s = Recursion(A_cl).run(f)
     s[0] = s0
