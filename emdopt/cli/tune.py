@@ -176,16 +176,22 @@ def _parameter_rows(names, values, on_bound) -> list[list[str]]:
     return rows
 
 
-def _six_axis_rows(doc, recs, on_bound) -> list[list[str]]:
-    """Rows of a six-axis tuning's table: the lateral parameters, the distortion of all six cues,
-    the perceived distortion in all six cues and each set's tuning cost."""
-    from ..washout import LATERAL_PARAMETERS, SIX_AXIS_CUES
-
-    rows = _parameter_rows(LATERAL_PARAMETERS, [r["lateral_params"] for r in recs], on_bound)
-    for c in SIX_AXIS_CUES:
+def _distortion_rows(recs, cues) -> list[list[str]]:
+    """Gain and phase of each cue's distortion, and the ratio cost, for every set."""
+    rows = []
+    for c in cues:
         rows.append([f"{c} gain [-]"] + [fmt(r["distortion"][c]["gain"], ".3f") for r in recs])
         rows.append([f"{c} phase [deg]"] + [fmt(r["distortion"][c]["phase_deg"], ".1f") for r in recs])
     rows.append(["ratio EMD cost [-]"] + [fmt(r["cost"], ".4g") for r in recs])
+    return rows
+
+
+def _six_axis_rows(doc, recs) -> list[list[str]]:
+    """Rows of a six-axis tuning's table after the distortion: the perceived distortion and task
+    errors in all six cues and each set's tuning cost."""
+    from ..washout import SIX_AXIS_CUES
+
+    rows = []
     p0 = recs[0]["perceived_six_axis"]
     for c in SIX_AXIS_CUES:
         rows.append([f"perceived {c} [thr] ({p0['amplitude_deg_s']:g} deg/s on {p0['mode_channel']})"]
@@ -204,7 +210,7 @@ def _six_axis_rows(doc, recs, on_bound) -> list[list[str]]:
 
 def _print_table(doc, sets, probes) -> None:
     from ..platform import margin_text
-    from ..washout import PARAMETERS
+    from ..washout import CUES, LATERAL_PARAMETERS, PARAMETERS, SIX_AXIS_CUES
 
     names = list(sets)
     recs = [doc[doc["set"]]] + [doc["baselines"][n] for n in names[1:]]
@@ -216,12 +222,11 @@ def _print_table(doc, sets, probes) -> None:
     on_bound = {b["parameter"]: b["bound"] for b in doc["active_bounds"]}
     rows = _parameter_rows(PARAMETERS, [r["params"] for r in recs], on_bound)
     if six:
-        rows += _six_axis_rows(doc, recs, on_bound)
+        rows += _parameter_rows(LATERAL_PARAMETERS, [r["lateral_params"] for r in recs], on_bound)
+    rows += _distortion_rows(recs, SIX_AXIS_CUES if six else CUES)
+    if six:
+        rows += _six_axis_rows(doc, recs)
     else:
-        for c in ("q", "fx", "fz"):
-            rows.append([f"{c} gain [-]"] + [fmt(r["distortion"][c]["gain"], ".3f") for r in recs])
-            rows.append([f"{c} phase [deg]"] + [fmt(r["distortion"][c]["phase_deg"], ".1f") for r in recs])
-        rows.append(["ratio EMD cost [-]"] + [fmt(r["cost"], ".4g") for r in recs])
         from .evaluate import perceived_rows
 
         rows += perceived_rows(recs)
