@@ -220,8 +220,15 @@ def _positive_of_pair(mode: Eigenmode, modes: Sequence[Eigenmode]) -> Eigenmode:
     return partner if abs(partner.eigenvalue - lam) <= 1e-9 * max(1.0, abs(lam)) else mode
 
 
+MODE_NAMES = ("Dutch roll", "roll subsidence", "spiral", "phugoid", "short period", "heave", "pitch", "surge",
+              "coupled")
+"""The names :func:`name_mode` gives; :func:`choose_mode` takes one (with the model) for the fastest
+stable mode of that name in the perception and control band."""
+
+
 def choose_mode(modes: Sequence[Eigenmode], spec: str | int = "fastest",
-                band: Sequence[float] | None = DEFAULT_BAND, participation: Any = None) -> ModeChoice:
+                band: Sequence[float] | None = DEFAULT_BAND, participation: Any = None,
+                model: LinearModel | None = None) -> ModeChoice:
     """Choose the mode to judge, among the modes a pilot can feel and control.
 
     Parameters
@@ -250,6 +257,8 @@ def choose_mode(modes: Sequence[Eigenmode], spec: str | int = "fastest",
         Unknown ``spec``, an index out of range, or no mode passes the rule.
     """
     band = check_band(band)
+    if isinstance(spec, str) and spec in MODE_NAMES:
+        return _choose_named(modes, spec, band, model)
     word = spec.strip().lower() if isinstance(spec, str) else None
     if word in ("fastest", "mpf"):
         rejected = tuple((m, why) for m in modes if (why := rejection(m, band)) is not None)
@@ -290,6 +299,24 @@ def choose_mode(modes: Sequence[Eigenmode], spec: str | int = "fastest",
                    f"omega_n = {mode.omega_n:.4g} rad/s) is {' and '.join(words[w] for w in why.split(', '))}: "
                    "a pilot can hardly feel or control it; analysed as asked")
     return ModeChoice(mode, f"index {k}: given explicitly (the band is not applied)", band, (), warning)
+
+
+
+def _choose_named(modes: Sequence[Eigenmode], name: str, band: tuple[float, float], model) -> ModeChoice:
+    """The fastest stable mode named ``name`` (:func:`name_mode`) with its natural frequency in
+    ``band`` [rad/s]."""
+    if model is None:
+        raise ConfigError(f"mode {name!r}: choosing a mode by name needs the model")
+    named = [m for m in modes if name_mode(m, model) == name]
+    ok = [m for m in named if rejection(m, band) is None]
+    if not ok:
+        found = "; ".join(f"mode {m.index} {rejection(m, band)}" for m in named) or "none in the model"
+        raise ConfigError(f"no stable mode named {name!r} with a natural frequency in {band[0]:g}-{band[1]:g} rad/s "
+                          f"({found}); give a mode index")
+    best = max(ok, key=lambda m: (round(m.omega_n, 10), m.eigenvalue.imag))
+    rejected = tuple((m, why) for m in modes if (why := rejection(m, band)) is not None)
+    return ModeChoice(best, f"{name}: the fastest stable mode named {name!r} with omega_n in "
+                            f"{band[0]:g}-{band[1]:g} rad/s", band, rejected)
 
 
 def select_mode(modes: Sequence[Eigenmode], spec: str | int = "fastest",

@@ -695,25 +695,18 @@ def tune_model(vehicle, model, config, platform, tasks: Sequence | None = None, 
 
 
 def _choose_tuning_mode(config, model, modes, spec, band):
-    """The :class:`emdopt.emd.ModeChoice` of one mode of a tuning file: ``fastest``, an index, or (six
-    axes) a mode name (:data:`emdopt.tuning.tune.MODE_NAMES`): the fastest stable mode of that name
-    (:func:`emdopt.emd.name_mode`) whose natural frequency lies in ``band`` [rad/s]."""
-    from .emd import ModeChoice, choose_mode, name_mode, rejection
+    """The :class:`emdopt.emd.ModeChoice` of one mode of a tuning file (``fastest``, an index, or a
+    mode name, :func:`emdopt.emd.choose_mode`); a name no mode passes is an error about the file's
+    ``modes`` key."""
+    from .emd import MODE_NAMES, choose_mode
     from .errors import ConfigError
-    from .tuning.tune import MODE_NAMES
 
-    if not (isinstance(spec, str) and spec in MODE_NAMES):
-        return choose_mode(modes, spec, band)
-    named = [m for m in modes if name_mode(m, model) == spec]
-    ok = [m for m in named if rejection(m, band) is None]
-    if not ok:
-        found = "; ".join(f"mode {m.index} {rejection(m, band)}" for m in named) or "none in the model"
-        raise ConfigError(f"{config.where('modes')}: no stable mode named {spec!r} with a natural frequency in "
-                          f"{band[0]:g}-{band[1]:g} rad/s ({found}); give a mode index")
-    best = max(ok, key=lambda m: (round(m.omega_n, 10), m.eigenvalue.imag))
-    rejected = tuple((m, why) for m in modes if (why := rejection(m, band)) is not None)
-    return ModeChoice(best, f"{spec}: the fastest stable mode named {spec!r} with omega_n in "
-                            f"{band[0]:g}-{band[1]:g} rad/s", band, rejected)
+    try:
+        return choose_mode(modes, spec, band, model=model)
+    except ConfigError as exc:
+        if isinstance(spec, str) and spec in MODE_NAMES:
+            raise ConfigError(f"{config.where('modes')}: {exc}") from None
+        raise
 
 
 def _six_axis_document(config, choices, records, perception) -> dict:

@@ -251,3 +251,22 @@ def test_ch47_mode_2_fx_is_flagged(capsys, model20):
 
 def test_ch47_fastest_mode_has_no_ill_conditioned_channel(fastest_mode):
     assert not any(ill_conditioned(fastest_mode).values())
+
+
+def test_choose_mode_by_name():
+    """A mode name (with the model) gives the fastest stable mode of that name in the band; without
+    the model, or with no such mode, a one-line ConfigError."""
+    from emdopt.emd import choose_mode, eigenmodes, name_mode
+    from emdopt.io.config import get_vehicle
+    from emdopt.vehicle import build_model
+
+    model = build_model(get_vehicle("c172x-6dof"), axes="all")
+    modes = eigenmodes(model)
+    choice = choose_mode(modes, "Dutch roll", model=model)
+    dutch = [m for m in modes if name_mode(m, model) == "Dutch roll"]
+    assert name_mode(choice.mode, model) == "Dutch roll" and choice.mode.eigenvalue.imag > 0
+    assert choice.mode.omega_n == max(m.omega_n for m in dutch)
+    with pytest.raises(ConfigError, match="needs the model"):
+        choose_mode(modes, "Dutch roll")
+    with pytest.raises(ConfigError, match="no stable mode named 'heave'"):
+        choose_mode(modes, "heave", model=model)

@@ -952,7 +952,8 @@ def load_tuning(path: str | os.PathLike):
     """
     import dataclasses
 
-    from ..tuning.tune import LATERAL_DEFAULTS, MODE_NAMES, TuningConfig
+    from ..emd import MODE_NAMES
+    from ..tuning.tune import LATERAL_DEFAULTS, TuningConfig
     from ..washout import ALL_PARAMETERS, CUES, LATERAL_PARAMETERS, SIX_AXIS_CUES
 
     dflt = {f.name: (f.default_factory() if f.default_factory is not dataclasses.MISSING else f.default)

@@ -469,7 +469,7 @@ def envelope_cases(config: EnvelopeConfig, vehicle, *, scas: bool | None = None,
             notes.append(note)
         table = eigenmodes(model)
         specs = [(mode, 1.0)] if mode is not None else list(tr.modes or config.modes)
-        choices = [(choose_mode(table, s, band if band is not None else DEFAULT_BAND), w) for s, w in specs]
+        choices = [(choose_mode(table, s, band if band is not None else DEFAULT_BAND, model=model), w) for s, w in specs]
         notes += [f"{tr.trim_kt:g} kt: {ch.warning}" for ch, _ in choices if ch.warning]
         modes = [(ch.mode, w) for ch, w in choices]
         hist = [run_task(t, model, mode=modes[0][0] if t.kind == "mode-excitation" else None) for t in chosen]

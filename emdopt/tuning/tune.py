@@ -91,10 +91,6 @@ the lateral channels of the shipped set emd-ch47 (roll K_p 0.7, w_n,p 2.0 rad/s 
 default). No shipped set has a yaw channel: yaw takes the roll channel's gain and frequency
 (first order: break 2.0 rad/s), an assumption (docs/tuning.md#six-axes)."""
 
-MODE_NAMES = ("Dutch roll", "roll subsidence", "spiral", "phugoid", "short period", "heave", "pitch", "surge",
-              "coupled")
-"""Names a six-axis tuning file may choose its modes by (:func:`emdopt.emd.name_mode`): the fastest
-stable mode of that name in the perception and control band."""
 
 MODE_CHANNELS = ("q", "p", "r", "dominant")
 """Channels a mode can be scaled on for the perceived distortion: pitch, roll or yaw rate, or
