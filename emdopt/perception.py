@@ -236,6 +236,11 @@ class PerceptionModel:
 
 
 
+DENSE_SAMPLES = 2048
+"""Longest input [samples] for which :meth:`PerceptionFilter.prepare` keeps the filter as a
+matrix (32 MiB at this length)."""
+
+
 class PerceptionFilter:
     """Exact discretisation of a single-input, single-output model for sampled input, started at rest.
 
@@ -282,12 +287,31 @@ class PerceptionFilter:
         self._d = self.D + float(self.C @ g1)
         self._z0 = -g1
         self._rec = Recursion(self.Phi) if n else None
+        self._dense: dict[int, np.ndarray] = {}
+
+    def prepare(self, samples: int) -> None:
+        """Keep the filter as the matrix of its impulse responses for inputs of ``samples``
+        samples (lower triangular, ``samples`` x ``samples``): :meth:`apply` and :meth:`adjoint`
+        on such inputs become one matrix product instead of a recursion. For a filter applied
+        many times to short histories of one length (the tuner's: a few hundred samples, each
+        IPOPT iteration filtering the outputs and their derivatives), the product costs less
+        than the recursion's calls; the same numbers to rounding. Matrices above
+        :data:`DENSE_SAMPLES` samples are not kept (their memory and work grow as the square)."""
+        samples = int(samples)
+        if self._rec is not None and 0 < samples <= DENSE_SAMPLES and samples not in self._dense:
+            self._dense[samples] = self._recursive(np.eye(samples))
 
     def apply(self, u: np.ndarray) -> np.ndarray:
         """Filter output for input samples ``u`` (time along axis 0, any trailing shape)."""
         u = np.asarray(u, dtype=float)
         if self._rec is None or not len(u):
             return self.D * u
+        M = self._dense.get(len(u))
+        if M is not None:
+            return (M @ u.reshape(len(u), -1)).reshape(u.shape)
+        return self._recursive(u)
+
+    def _recursive(self, u: np.ndarray) -> np.ndarray:
         f = u[..., None] * self._g
         f[0] += u[0][..., None] * (self.Phi @ self._z0)  # the initial state, as a first forcing
         y = self._d * u + self._rec.run(f) @ self.C
@@ -299,6 +323,9 @@ class PerceptionFilter:
         w = np.asarray(w, dtype=float)
         if self._rec is None or not len(w):
             return self.D * w
+        M = self._dense.get(len(w))
+        if M is not None:
+            return (M.T @ w.reshape(len(w), -1)).reshape(w.shape)
         w1 = w.copy()
         w1[0] = 0.0  # y_0 does not depend on the recursion
         lam = self._rec.run(w1[::-1][..., None] * self.C, transpose=True)[::-1]

@@ -603,12 +603,22 @@ class TuneResult:
         return json_ready(self.doc)
 
 
+def check_workers(workers, name: str = "workers") -> int:
+    """``workers`` as a whole number of processes, at least 1 (a one-line error otherwise)."""
+    from .errors import ConfigError
+
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ConfigError(f"{name}: expected a whole number of processes, 1 or more, found {workers!r}")
+    return int(workers)
+
+
 def tune_model(vehicle, model, config, platform, tasks: Sequence | None = None, mode=None, band=None,
                progress: Callable[[str], None] | None = None,
-               notify: Callable[[str, str], None] | None = None) -> TuneResult:
+               notify: Callable[[str, str], None] | None = None, workers: int = 1) -> TuneResult:
     """:func:`tune` on a model already built, a tuning problem and a platform already loaded (the
     command's path). ``tasks``: names or paths replacing the problem's; ``notify(kind, text)``
-    receives each note and warning (``kind`` ``"note"`` or ``"warning"``) as it arises."""
+    receives each note and warning (``kind`` ``"note"`` or ``"warning"``) as it arises;
+    ``workers``: processes solving each round's starts side by side (the same result)."""
     from .io.config import get_task, get_washout
     from .defaults import default_tasks, tuning_tasks
     from .emd import check_band, choose_mode, eigenmodes
@@ -659,7 +669,7 @@ def tune_model(vehicle, model, config, platform, tasks: Sequence | None = None, 
     histories = [run_task(t, model, mode=mode if t.kind == "mode-excitation" else None) for t in tasks]
     baselines = {name: from_file(config, f"baselines[{i + 1}]", get_washout, name)
                  for i, name in enumerate(config.baselines)}
-    settings = SolverSettings(**dict(config.solver))
+    settings = SolverSettings(**dict(config.solver), workers=check_workers(workers))
     perception = get_perception(config.perception)
     say(f"tuning {len(config.free)} parameters of the {'six-axis ' if six else ''}washout for {vehicle.name} at "
         f"{model.trim_kt:g} kt, mode {mode.index} (lambda = {eigenvalue_text(mode.eigenvalue)} rad/s), on "
@@ -843,7 +853,7 @@ def tuning_vehicle(config, vehicle=None, trim_kt: float | None = None, scas: boo
 def tune(vehicle=None, tuning="default", *, trim_kt: float | None = None, scas: bool | None = None,
          platform=None, tasks: Sequence | None = None, margin_m: float | None = None, mode=None,
          band: Sequence[float] | None = None, progress: Callable[[str], None] | None = None,
-         **overrides) -> TuneResult:
+         workers: int = 1, **overrides) -> TuneResult:
     """The EMD-optimal washout set inside the simulator's workspace (CasADi + IPOPT), re-checked with
     the plain time simulator and compared with the tuning problem's baseline sets.
 
@@ -870,6 +880,9 @@ def tune(vehicle=None, tuning="default", *, trim_kt: float | None = None, scas: 
         Perception and control band [rad/s] (default 0.1-10 rad/s).
     progress : callable, optional
         Receives one line of progress at a time.
+    workers : int, optional
+        Processes that solve each round's starts side by side (POSIX; default 1). The result is
+        the same, bit for bit, as with one; ``emdopt tune`` uses every core.
     **overrides
         Fields of :class:`emdopt.tuning.tune.TuningConfig` to replace (``weights=...``, ``solver=...``).
 
@@ -907,7 +920,7 @@ def tune(vehicle=None, tuning="default", *, trim_kt: float | None = None, scas: 
         platform = _obj(platform, load_platform)
     if margin_m is not None:
         config = dataclasses.replace(config, margin_m=check_margin(margin_m, platform, "margin_m"))
-    out = tune_model(vehicle, model, config, platform, tasks, mode, band, progress)
+    out = tune_model(vehicle, model, config, platform, tasks, mode, band, progress, workers=workers)
     if model.note:
         out.notes.insert(0, model.note)
     return out

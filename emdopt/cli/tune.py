@@ -29,6 +29,9 @@ def register(sub) -> None:
                    help="margin kept free on every length limit [m] (default: the tuning file's margin_m)")
     p.add_argument("--out", metavar="DIR",
                    help="write the optimised set (YAML), a JSON record, figures and the time histories (CSV) here")
+    p.add_argument("--workers", type=int, metavar="N",
+                   help="processes solving each round's starts side by side (default: every core; "
+                        "the same result with any number)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.add_argument("--json", action="store_true", help="machine-readable output")
     # --vehicle and --trim override the tuning file's vehicle and trim_kt (default: the file's, else ch47)
@@ -53,6 +56,8 @@ def run(args) -> int:
     from ..io.outdir import check_output_folder
     from ..workflows import DEFAULT_VEHICLE, check_margin, from_file, tune_model
 
+    if args.workers is not None and args.workers < 1:
+        raise ConfigError(f"--workers: expected a whole number >= 1, found {args.workers}")
     if args.out:
         check_output_folder(args.out, "--out")
     say = (lambda msg: None) if args.quiet else (lambda msg: print(f"emdopt tune: {msg}", file=sys.stderr, flush=True))
@@ -82,8 +87,11 @@ def run(args) -> int:
         from dataclasses import replace
 
         config = replace(config, margin_m=check_margin(args.margin, platform))
+    from ..tuning.parallel import available_workers
+
     out = tune_model(vehicle, model, config, platform, args.task, args.mode, band_of(args), say,
-                     notify=lambda kind, text: print(f"emdopt: {kind}: {text}", file=sys.stderr))
+                     notify=lambda kind, text: print(f"emdopt: {kind}: {text}", file=sys.stderr),
+                     workers=args.workers or available_workers())
     doc, result, sets, motions, mode, histories = out.doc, out.result, out.sets, out.motions, out.mode, out.histories
     feasible, label, probes, tasks = out.feasible, out.label, out.probes, doc["tasks"]
     timing = {**result.timing_dict(), "wall_s": None}

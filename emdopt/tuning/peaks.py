@@ -411,6 +411,8 @@ class PerceivedTaskCost:
         padded = np.zeros((N, len(inputs), len(channels)))
         for t, U in enumerate(inputs):
             padded[:U.shape[0], t] = U[:, :len(channels)]
+        for F in self.filters:
+            F.prepare(N)  # every evaluation filters histories of N samples: one matrix product each
         ref = np.stack([F.apply(padded[:, :, k]) for k, F in enumerate(self.filters)], axis=2)
         self.reference = [ref[:n, t] for t, n in enumerate(self.lengths)]
         self._reference = ref
@@ -428,6 +430,8 @@ class PerceivedTaskCost:
             ev = r._evaluation
             store = ev.cache.setdefault(self._key, {})
             if k not in store:
+                for F in self.filters:
+                    F.prepare(ev.Y.shape[-1])  # the batch's length, the same at every evaluation
                 if k is None:
                     store[k] = np.stack([F.apply(ev.Y[:, col, :].T) for F, col in zip(self.filters, self.cols)], axis=2)
                 else:

@@ -40,6 +40,7 @@ from ..constants import DEFAULT_TILT_RATE_LIMIT
 from ..emd import Eigenmode, distortion, distortion_ratios
 from ..errors import ConfigError, InfeasibleError, SolverError
 from ..motion import simulate_washout
+from .parallel import solve_each
 from .peaks import NumericPeaks, PerceivedTaskCost, describe, difference, signals_of
 from ..perception import DEFAULT_PERCEPTION, PEAK_PITCH_RATE, PerceptionModel, perceived_distortion, perceived_terms, scale_mode
 from ..platform import WorkspaceUsage, room_m, workspace_usage
@@ -189,6 +190,10 @@ class SolverSettings:
     formulation: str = "numeric"  # how the workspace constraints are differentiated (see TuningProblem)
     quiet: bool = True
     options: dict = field(default_factory=dict)
+    workers: int = 1
+    """Processes that solve a round's starts side by side (:func:`emdopt.tuning.parallel.solve_each`;
+    the same results as one by one). Not a tuning-file key: a property of the machine, set by
+    ``emdopt tune --workers`` (default there: every core) or the library's ``workers=``."""
 
     def ipopt_options(self) -> dict:
         opts = {"ipopt.max_iter": self.max_iter, "ipopt.tol": self.tol, "ipopt.hessian_approximation": self.hessian,
@@ -955,16 +960,22 @@ def tune(config: TuningConfig, modes: Sequence[tuple[Eigenmode, float]], platfor
                 starts = [(f"round {rnd - 1} optimum from {label}", x) for label, x in optima]
             else:
                 starts = start_points(config, baselines)
-            for k, (label, x0) in enumerate(starts, 1):
-                x, rec = problem.solve(x0, label, margin_m=margin, tilt_scale=tilt_scale)
+            def one(k: int, problem=problem, starts=starts, margin=margin, tilt_scale=tilt_scale):
+                return problem.solve(starts[k][1], starts[k][0], margin_m=margin, tilt_scale=tilt_scale)
+
+            def record(k: int, solved, starts=starts) -> None:
+                nonlocal t_solve
+                x, rec = solved
                 t_solve += rec.solve_time_s
                 all_starts.append(rec)
                 ok = rec.status in _CONVERGED and rec.max_violation < 1e-6
-                say(f"start {k}/{len(starts)} ({label}): {rec.status}, {rec.iterations} iterations, "
+                say(f"start {k + 1}/{len(starts)} ({rec.label}): {rec.status}, {rec.iterations} iterations, "
                     f"cost {rec.cost:.5g}, {'feasible' if ok else f'violation {rec.max_violation:.3g}'} "
                     f"({rec.solve_time_s:.2f} s)")
                 if ok:
-                    results.append((rec.cost, k, x, rec))
+                    results.append((rec.cost, k + 1, x, rec))
+
+            solve_each(one, len(starts), settings.workers, record)
             if not results:
                 # the least-moving set within the bounds is the most likely feasible start
                 least = least_motion(config)

@@ -1,0 +1,113 @@
+"""The starts of one tuning round solved side by side on the machine's cores.
+
+The multistart's solves are independent: each is IPOPT from its own start on the same NLP, and
+each is deterministic. :func:`solve_each` shares them between this process and forked copies of it
+(the NLP, built once, is inherited by the copies, not rebuilt or pickled): every process takes the
+next unsolved start from a shared queue until none is left, and the copies send their results
+back. The results are returned in the starts' order and are the same, bit for bit, as solving the
+starts one after the other here (tests/test_tune.py checks it), because no solve depends on another
+or on what the process did before it.
+
+POSIX only (``os.fork``); elsewhere, with one worker or one start, the starts run here one by one.
+A copy that fails (a crash, an exception) is not trusted: whatever it did not return is solved
+again in this process, so an error surfaces exactly as it would have serially.
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+import signal
+import warnings
+from typing import Any, Callable
+
+
+def available_workers() -> int:
+    """The cores this process may run on (its CPU affinity), at least 1."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
+
+
+def solve_each(solve: Callable[[int], Any], n: int, workers: int = 1,
+               on_result: Callable[[int, Any], None] | None = None) -> list:
+    """``[solve(0), ..., solve(n - 1)]`` with up to ``workers`` processes.
+
+    ``on_result(k, value)`` is called in this process for each result in the order of ``k``: at
+    once when the starts run here one by one, after the last one when they run side by side.
+    """
+    workers = min(int(workers), n)
+    if workers <= 1 or not hasattr(os, "fork") or n > 255:
+        out = []
+        for k in range(n):
+            out.append(solve(k))
+            if on_result is not None:
+                on_result(k, out[-1])
+        return out
+    todo_r, todo_w = os.pipe()
+    os.write(todo_w, bytes(range(n)))  # the queue: one byte per start (a read of one byte is atomic)
+    os.close(todo_w)  # closed before the fork: every process reads until the queue is empty
+    children: list[tuple[int, int]] = []
+    results: dict[int, Any] = {}
+    try:
+        for _ in range(workers - 1):
+            res_r, res_w = os.pipe()
+            with warnings.catch_warnings():
+                # Python 3.12+ warns about fork() in a process with threads; the copy runs only
+                # the solve and leaves by os._exit, never touching a lock another thread held
+                warnings.simplefilter("ignore", DeprecationWarning)
+                pid = os.fork()
+            if pid == 0:  # the copy
+                code = 1
+                try:
+                    os.close(res_r)
+                    signal.signal(signal.SIGINT, signal.SIG_DFL)  # interrupted with the command
+                    done = []
+                    while True:
+                        b = os.read(todo_r, 1)
+                        if not b:
+                            break
+                        try:
+                            done.append((b[0], solve(b[0])))
+                        except Exception:
+                            pass  # solved again by the parent, which raises the error itself
+                    with os.fdopen(res_w, "wb") as f:
+                        pickle.dump(done, f, protocol=pickle.HIGHEST_PROTOCOL)
+                    code = 0
+                finally:
+                    os._exit(code)
+            os.close(res_w)
+            children.append((pid, res_r))
+        while True:
+            b = os.read(todo_r, 1)
+            if not b:
+                break
+            results[b[0]] = solve(b[0])
+        while children:
+            pid, fd = children[0]
+            with os.fdopen(fd, "rb") as f:
+                data = f.read()
+            children.pop(0)
+            os.waitpid(pid, 0)
+            try:
+                results.update({k: v for k, v in pickle.loads(data) if k not in results})
+            except Exception:
+                pass  # an incomplete answer: its starts are solved below
+    finally:
+        os.close(todo_r)
+        for pid, fd in children:  # left early (an exception or an interrupt here): stop the copies
+            try:
+                os.kill(pid, signal.SIGKILL)
+                os.waitpid(pid, 0)
+            except OSError:
+                pass
+            try:
+                os.close(fd)
+            except OSError:
+                pass
+    out = [results[k] if k in results else solve(k) for k in range(n)]
+    if on_result is not None:
+        for k, v in enumerate(out):
+            on_result(k, v)
+    return out
