@@ -5,6 +5,7 @@ from __future__ import annotations
 import textwrap
 
 import pytest
+from pathlib import Path
 
 from emdopt.io.config import available, get_vehicle, get_washout, load_vehicle, load_washout, washout_to_yaml
 from emdopt.errors import ConfigError
@@ -211,3 +212,40 @@ def test_parsed_documents_are_kept_but_never_shared(tmp_path):
     f.write_text("\nname: b\nvalues: [1, 2]\n")
     third = load_yaml(f)
     assert third["name"] == "b" and third.lines["name"] == 2
+
+
+def test_fast_yaml_reads_every_shipped_file_as_the_python_parser_does():
+    """libyaml (when PyYAML has it) and the pure Python parser give the same values and the same
+    line of every key and item on every shipped configuration file."""
+    import yaml
+
+    from emdopt.io import config as cfg
+
+    if cfg._FastLoader is None:
+        pytest.skip("PyYAML without libyaml: only the pure Python parser runs")
+
+    def lines(doc):
+        if isinstance(doc, dict):
+            return (doc.line, dict(doc.lines), {k: lines(v) for k, v in doc.items()})
+        if isinstance(doc, list):
+            return (doc.line, list(doc.lines), [lines(v) for v in doc])
+        return None
+
+    root = Path(cfg.__file__).resolve().parents[1] / "configs"
+    files = sorted(root.rglob("*.yaml"))
+    assert len(files) > 20
+    for f in files:
+        text = f.read_text()
+        done, fast = cfg._fast_load(text)
+        slow = yaml.load(text, Loader=cfg._Loader)
+        assert done, f
+        assert fast == slow and lines(fast) == lines(slow), f
+
+
+def test_fast_yaml_leaves_deep_nesting_and_errors_to_the_python_parser():
+    from emdopt.io import config as cfg
+
+    deep = "[" * (cfg.MAX_DEPTH + 1) + "]" * (cfg.MAX_DEPTH + 1)
+    assert cfg._fast_load(deep) == (False, None)
+    assert cfg._fast_load("a: [1, 2\n") == (False, None)
+    assert cfg._fast_load("a: 1\na: 2\n") == (False, None)  # duplicate key: the constructor's error
