@@ -18,19 +18,35 @@ import os
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 
 TUNE = ["-m", "emdopt", "tune", "--vehicle", "ch47", "--quiet", "--json"]
 
 
-def _env() -> dict:
-    return dict(os.environ, MPLBACKEND="Agg")
+_PYCACHE = tempfile.mkdtemp(prefix="emdopt-bench-pycache-")
 
 
-def tune_once() -> tuple[float, dict]:
-    """Wall time [s] of one ``emdopt tune`` process and its JSON ``timing`` [s]."""
+def _env(bytecode: bool = True) -> dict:
+    """The processes' environment. With ``bytecode`` (the default), Python caches compiled modules
+    as it does for any installed package (pip compiles them at install; here into a temporary
+    folder, PYTHONPYCACHEPREFIX, so the checkout is not touched), even where the environment sets
+    PYTHONDONTWRITEBYTECODE; without, every module is compiled from source at every start."""
+    env = dict(os.environ, MPLBACKEND="Agg")
+    if bytecode:
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
+        env["PYTHONPYCACHEPREFIX"] = _PYCACHE
+    else:
+        env["PYTHONDONTWRITEBYTECODE"] = "1"
+    return env
+
+
+def tune_once(workers: int | None = None, bytecode: bool = True) -> tuple[float, dict]:
+    """Wall time [s] of one ``emdopt tune`` process and its JSON ``timing`` [s]; ``workers`` None:
+    the command's default (every core)."""
+    extra = [] if workers is None else ["--workers", str(workers)]
     t0 = time.perf_counter()
-    out = subprocess.run([sys.executable, *TUNE], capture_output=True, text=True, env=_env())
+    out = subprocess.run([sys.executable, *TUNE, *extra], capture_output=True, text=True, env=_env(bytecode))
     wall = time.perf_counter() - t0
     if out.returncode not in (0, 4):
         raise SystemExit(f"emdopt tune exited {out.returncode}: {out.stderr.strip()[-300:]}")
@@ -72,33 +88,49 @@ def tune_imports_us() -> dict[str, int]:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--runs", type=int, default=5, help="tune processes (default 5)")
+    ap.add_argument("--runs", type=int, default=5, help="tune processes per row (default 5)")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
+    tune_once()  # compiles and caches every module once, as an install does
     cli_us = top_level_import_us("import emdopt.cli")
     parser_us = top_level_import_us("import emdopt.cli; emdopt.cli.build_parser()")
     lib_us = top_level_import_us("import emdopt")
-    runs = [tune_once() for _ in range(args.runs)]
+    rows = {}
+    # interleaved, so that a slow spell of the machine falls on every row alike
+    order = [("default (every core)", None, True), ("--workers 1 (baseline)", 1, True),
+             ("--workers 1, no bytecode cache", 1, False)]
+    runs = {name: [] for name, _, _ in order}
+    for _ in range(args.runs):
+        for name, workers, bytecode in order:
+            runs[name].append(tune_once(workers, bytecode))
+    for name, _, _ in order:
+        walls = [w for w, _ in runs[name]]
+        rows[name] = {"wall_median_s": statistics.median(walls), "wall_min_s": min(walls), "wall_max_s": max(walls),
+                      "solve_median_s": statistics.median(t["solve_s"] for _, t in runs[name]),
+                      "solve_wall_median_s": statistics.median(t["solve_wall_s"] for _, t in runs[name]),
+                      "build_median_s": statistics.median(t["build_s"] for _, t in runs[name])}
     heavy = tune_imports_us()
-    walls = [w for w, _ in runs]
-    solve = [t["solve_s"] for _, t in runs]
-    build = [t["build_s"] for _, t in runs]
-    doc = {"python": sys.version.split()[0], "runs": args.runs,
+    best = rows[order[0][0]]
+    doc = {"python": sys.version.split()[0], "runs": args.runs, "cores": len(os.sched_getaffinity(0)),
            "import_emdopt_s": lib_us / 1e6, "import_emdopt_cli_s": cli_us / 1e6,
-           "build_parser_s": parser_us / 1e6,
-           "tune_wall_median_s": statistics.median(walls), "tune_wall_s": walls,
-           "tune_solve_median_s": statistics.median(solve), "tune_build_median_s": statistics.median(build),
+           "build_parser_s": parser_us / 1e6, "tune": rows,
+           "tune_wall_median_s": best["wall_median_s"], "target_s": 1.0,
            "tune_imports_s": {k: v / 1e6 for k, v in heavy.items()}}
     if args.json:
         print(json.dumps(doc, indent=2))
         return
-    print(f"python {doc['python']}; imports measured with -X importtime in fresh processes")
+    print(f"python {doc['python']}, {doc['cores']} cores; imports measured with -X importtime in fresh processes")
     print(f"  import emdopt                       {doc['import_emdopt_s'] * 1000:8.1f} ms")
     print(f"  import emdopt.cli                   {doc['import_emdopt_cli_s'] * 1000:8.1f} ms")
     print(f"  import emdopt.cli + build_parser()  {doc['build_parser_s'] * 1000:8.1f} ms")
-    print(f"emdopt tune --vehicle ch47, {args.runs} processes: median wall {doc['tune_wall_median_s']:.2f} s "
-          f"(min {min(walls):.2f}, max {max(walls):.2f}); IPOPT solving {doc['tune_solve_median_s']:.2f} s, "
-          f"NLP building {doc['tune_build_median_s']:.2f} s (medians)")
+    print(f"emdopt tune --vehicle ch47, {args.runs} processes per row (wall of the whole process; IPOPT: the sum of "
+          "the solves and their wall time)")
+    print(f"  {'':34}{'median':>8}{'min':>7}{'max':>7}{'IPOPT sum':>11}{'IPOPT wall':>12}{'NLP build':>11}")
+    for name, r in rows.items():
+        print(f"  {name:<34}{r['wall_median_s']:>7.2f}s{r['wall_min_s']:>6.2f}s{r['wall_max_s']:>6.2f}s"
+              f"{r['solve_median_s']:>10.2f}s{r['solve_wall_median_s']:>11.2f}s{r['build_median_s']:>10.2f}s")
+    print(f"  target: under 1 s wall: {'met' if best['wall_median_s'] < 1.0 else 'NOT met'} "
+          f"(median {best['wall_median_s']:.2f} s with the command's defaults)")
     print("  modules one tune process imports (cumulative, -X importtime): "
           + (", ".join(f"{k} {1000 * v:.0f} ms" for k, v in sorted(doc["tune_imports_s"].items(), key=lambda kv: -kv[1]))
              or "none of " + ", ".join(HEAVY)))

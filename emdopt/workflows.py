@@ -676,7 +676,8 @@ def tune_model(vehicle, model, config, platform, tasks: Sequence | None = None, 
         f"{platform.name} along {', '.join(t.name for t in tasks)}")
     result = _solve(config, modes, platform, histories, baselines, settings, progress=say, perception=perception)
     say(f"done: {result.status}, cost {result.cost:.5g}, {result.iterations} iterations of the best start, "
-        f"{result.solve_time_s:.2f} s in IPOPT over {len(result.starts)} solves")
+        f"{result.solve_time_s:.2f} s in IPOPT over {len(result.starts)} solves"
+        + (f" ({result.solve_wall_s:.2f} s wall, {settings.workers} workers)" if settings.workers > 1 else ""))
 
     probes = OMCT_PROBES
     feasible = (all(u.feasible for u in result.verification.values())

@@ -27,7 +27,7 @@ def _run(argv: list[str], cwd: Path) -> str:
 
 def _without_timing(text: str) -> str:
     doc = json.loads(text)
-    assert set(doc["timing"]) == {"solve_s", "build_s", "per_start_s", "wall_s"}
+    assert set(doc["timing"]) == {"solve_s", "solve_wall_s", "build_s", "per_start_s", "wall_s"}
     assert len(doc["timing"]["per_start_s"]) == len(doc["solver"]["start_log"])
     del doc["timing"]
     return json.dumps(doc, indent=2)

@@ -143,7 +143,7 @@ def test_cli_out_dir(tmp_path, capsys):
     assert set(doc["baselines"]) == {"emd-ch47", "emd-ah64", "desdemona"}
     assert {"status", "iterations", "starts"} <= set(doc["solver"])
     assert doc["feasible"] is True and doc["set"] == "optimised"
-    assert {"solve_s", "build_s", "per_start_s", "wall_s"} == set(doc["timing"])
+    assert {"solve_s", "solve_wall_s", "build_s", "per_start_s", "wall_s"} == set(doc["timing"])
     assert {"feasible", "max_stroke_fraction", "min_margin_m"} <= set(doc["optimised"]["workspace"])
     w = load_washout(out / "optimised.yaml")
     for p, v in doc["optimised"]["params"].items():

@@ -269,7 +269,8 @@ def _print_table(doc, sets, probes) -> None:
     if not doc["feasible"]:
         print(f"NOT FEASIBLE: the set crosses a limit of {doc['platform']} (column 'infeasible'); it is not an optimum")
     # the only line with times, on its own (a reader comparing runs drops lines starting with "timing:")
-    print(f"timing: {t['solve_s']:.2f} s solving, {t['build_s']:.2f} s building the NLP, {t['wall_s']:.2f} s wall")
+    print(f"timing: {t['solve_s']:.2f} s solving ({t.get('solve_wall_s', t['solve_s']):.2f} s wall), "
+          f"{t['build_s']:.2f} s building the NLP, {t['wall_s']:.2f} s wall")
 
 
 def _stroke(usage) -> str:
