@@ -336,16 +336,8 @@ class _WarmSolver:
     its multipliers."""
 
     def __init__(self, problem: TuningProblem) -> None:
-        import casadi as ca
-
-        fn = problem.solver.get_function
-        X, P0 = ca.MX.sym("x", problem.n_variables), ca.MX(0, 1)
-        opts = dict(problem.settings.ipopt_options())
-        opts.update(WARM_START)
-        opts.update({"grad_f": fn("nlp_grad_f"), "jac_g": fn("nlp_jac_g"), "hess_lag": fn("nlp_hess_l")})
         self.problem = problem
-        self.solver = ca.nlpsol("front_warm", "ipopt", {"x": X, "f": fn("nlp_f")(X, P0), "g": fn("nlp_g")(X, P0)},
-                                opts)
+        self.solver = problem.solver_with(WARM_START)
 
     def solve(self, x0, multipliers, label: str, margin_m: float, tilt_scale: float):
         """``(x, StartRecord)`` as :meth:`TuningProblem.solve` gives them."""
