@@ -297,9 +297,23 @@ class PerceptionFilter:
         IPOPT iteration filtering the outputs and their derivatives), the product costs less
         than the recursion's calls; the same numbers to rounding. Matrices above
         :data:`DENSE_SAMPLES` samples are not kept (their memory and work grow as the square)."""
-        samples = int(samples)
-        if self._rec is not None and 0 < samples <= DENSE_SAMPLES and samples not in self._dense:
-            self._dense[samples] = self._recursive(np.eye(samples))
+        N = int(samples)
+        if self._rec is None or not 0 < N <= DENSE_SAMPLES or N in self._dense:
+            return
+        # column 0 is the response to a unit first sample; the filter is at rest before any later
+        # sample, so the response to a unit sample j >= 1 is that to sample 1 delayed by j - 1
+        E = np.zeros((N, 2))
+        E[0, 0] = 1.0
+        if N > 1:
+            E[1, 1] = 1.0
+        h = self._recursive(E)
+        M = np.empty((N, N))
+        M[:, 0] = h[:, 0]
+        if N > 1:
+            # M[i, j] = h[i - j + 1, 1] for j >= 1; h[0, 1] = 0 (y_0 = D u_0, u_0 = 0) fills i < j
+            lag = np.subtract.outer(np.arange(N), np.arange(1, N)) + 1
+            M[:, 1:] = h[np.maximum(lag, 0), 1]
+        self._dense[N] = M
 
     def apply(self, u: np.ndarray) -> np.ndarray:
         """Filter output for input samples ``u`` (time along axis 0, any trailing shape)."""

@@ -352,3 +352,29 @@ def test_task_perceived_error_of_a_washout(models, washouts, model20):
         np.testing.assert_allclose(hist.error[:, k] * P.threshold(c), hist.simulator[:, k] - hist.vehicle[:, k])
     # the washed-out simulator is felt differently somewhere
     assert max(res[c]["peak"] for c in CHANNELS) > 0
+
+
+@pytest.mark.parametrize("model", ["telban-cardullo", "young-meiry"])
+@pytest.mark.parametrize("hold", ["foh", "zoh"])
+def test_prepared_matrix_equals_the_recursion(model, hold):
+    """A filter kept as its impulse-response matrix (built from two impulse responses) gives what
+    the recursion gives, forwards and as the adjoint, at lengths 1, 2 and longer."""
+    from emdopt.perception import get_perception
+
+    perception = get_perception(model)
+    rng = np.random.default_rng(7)
+    for channel in ("q", "fx", "fz", "p", "r", "fy"):
+        for N in (1, 2, 3, 57):
+            F = perception.filter(channel, 0.2, hold)
+            u, w = rng.normal(size=(N, 4)), rng.normal(size=(N, 4))
+            by_recursion = (F.apply(u), F.adjoint(w), F._recursive(np.eye(N)) if F._rec is not None else None)
+            F.prepare(N)
+            assert F._rec is None or N in F._dense
+            np.testing.assert_allclose(F.apply(u), by_recursion[0], rtol=1e-12, atol=1e-14)
+            np.testing.assert_allclose(F.adjoint(w), by_recursion[1], rtol=1e-12, atol=1e-14)
+            if by_recursion[2] is not None:
+                np.testing.assert_allclose(F._dense[N], by_recursion[2], rtol=1e-12, atol=1e-15)
+            # not prepared for another length: the recursion, unchanged
+            v = rng.normal(size=(N + 5, 2))
+            assert N + 5 not in F._dense
+            np.testing.assert_allclose(F.apply(v), perception.filter(channel, 0.2, hold).apply(v), rtol=0, atol=0)
