@@ -43,9 +43,12 @@ def envelope_table(record: Mapping) -> str:
     out += ["", "summed cost over the trims (weights applied, evaluate path) [thr^2]: " +
             ", ".join(f"{n} {v:.4g}{'' if fe[n] else ' (infeasible somewhere)'}" for n, v in s.items())]
     sv = record["solver"]
-    out.append(f"IPOPT: {sv['status']}, {sv['iterations']} iterations (best start), {sv['starts']} solves, "
-               f"{sv['solve_time_s']:.2f} s solving, {sv['build_time_s']:.2f} s building ({sv['variables']} variables, "
-               f"{sv['constraints']} constraints, {sv['rounds']} rounds)")
+    out.append(f"IPOPT: {sv['status']}, {sv['iterations']} iterations (best start), {sv['starts']} solves "
+               f"({sv['variables']} variables, {sv['constraints']} constraints, {sv['rounds']} rounds)")
+    t = record.get("timing")
+    if t:  # the only line with times, on its own, last (as the single-trim table's)
+        out.append(f"timing: {t['solve_s']:.2f} s solving ({t['solve_wall_s']:.2f} s wall), {t['build_s']:.2f} s "
+                   "building the NLP")
     return "\n".join(out)
 
 
@@ -84,7 +87,10 @@ def run_command(args, config: EnvelopeConfig, say: Callable[[str], None]) -> int
     say(f"tuning {len(config.free)} parameters of the washout for {vehicle.name} at "
         f"{', '.join(f'{c.trim_kt:g}' for c in cases)} kt ({'schedule' if config.schedule else 'one set'}) "
         f"on {platform.name}")
-    result = tune_envelope(config, cases, platform, baselines, SolverSettings(**dict(config.solver)),
+    from ..tuning.parallel import available_workers
+
+    settings = SolverSettings(**dict(config.solver), workers=args.workers or available_workers())
+    result = tune_envelope(config, cases, platform, baselines, settings,
                            schedule=config.schedule, smoothness=config.smoothness, progress=say,
                            perception=perception)
     doc = {"vehicle": vehicle.name, **envelope_record(result, cases, config, platform, baselines, perception)}

@@ -31,6 +31,7 @@ from ..errors import InfeasibleError, SolverError
 from ..perception import PerceptionModel, task_perceived_error
 from ..platform import room_m
 from ..tasks import TaskHistory
+from .parallel import solve_each
 from .sensitivity import SharedEvaluation
 from .tune import (_CONVERGED, SolverSettings, StartRecord, TuningConfig, TuningProblem, _check_margin,
                    _explain_failure, _perception, _shortfall, emd_cost, least_motion, perceived_modal_cost,
@@ -284,16 +285,23 @@ class EnvelopeResult:
     rounds: int
     n_variables: int
     n_constraints: int
+    solve_wall_s: float = 0.0
+    """Wall time of the solves [s] (``solve_time_s`` is their sum over the workers)."""
 
     @property
     def feasible(self) -> bool:
         return all(t.feasible for t in self.trims)
 
     def solver_dict(self) -> dict:
-        return {"status": self.status, "iterations": self.iterations, "solve_time_s": self.solve_time_s,
-                "build_time_s": self.build_time_s, "starts": len(self.starts), "rounds": self.rounds,
-                "variables": self.n_variables, "constraints": self.n_constraints,
+        """Solver statistics without any time (identical from run to run; see :meth:`timing_dict`)."""
+        return {"status": self.status, "iterations": self.iterations, "starts": len(self.starts),
+                "rounds": self.rounds, "variables": self.n_variables, "constraints": self.n_constraints,
                 "start_log": [s.summary() for s in self.starts]}
+
+    def timing_dict(self) -> dict:
+        """Every time of the run [s], as :meth:`emdopt.tuning.tune.TuningResult.timing_dict`."""
+        return {"solve_s": self.solve_time_s, "solve_wall_s": self.solve_wall_s, "build_s": self.build_time_s,
+                "per_start_s": [s.solve_time_s for s in self.starts]}
 
 
 def tune_envelope(config: TuningConfig, cases: Sequence[TrimCase], platform, baselines: Mapping[str, Washout],
@@ -325,7 +333,7 @@ def tune_envelope(config: TuningConfig, cases: Sequence[TrimCase], platform, bas
     for c in cases:
         lengths = [len(h.t) * h.dt for h in c.histories]
         active.append(([int(np.argmin(lengths))] if lengths else []) if exchange else list(range(len(c.histories))))
-    t_solve = t_build = 0.0
+    t_solve = t_build = t_wall = 0.0
     starts_log: list[StartRecord] = []
     x_best, problem, new_set = None, None, True
     kt = lambda t: f"{cases[t].trim_kt:g} kt"
@@ -340,19 +348,29 @@ def tune_envelope(config: TuningConfig, cases: Sequence[TrimCase], platform, bas
             raise SolverError("every washout parameter is fixed: nothing to tune over the envelope")
         runs = start_points(config, baselines) if new_set else [("previous round", x_best)]
         results = []
-        for k, (label, x0) in enumerate(runs, 1):
-            x, rec = problem.solve(x0, label, margins, scales)
+
+        def one(k: int, problem=problem, runs=runs):
+            return problem.solve(runs[k][1], runs[k][0], margins, scales)
+
+        def record(k: int, solved, runs=runs) -> None:
+            nonlocal t_solve
+            x, rec = solved
             t_solve += rec.solve_time_s
             starts_log.append(rec)
             ok = rec.status in _CONVERGED and rec.max_violation < 1e-6
-            say(f"start {k}/{len(runs)} ({label}): {rec.status}, {rec.iterations} iterations, cost {rec.cost:.5g}, "
-                f"{'feasible' if ok else f'violation {rec.max_violation:.3g}'} ({rec.solve_time_s:.2f} s)")
+            say(f"start {k + 1}/{len(runs)} ({rec.label}): {rec.status}, {rec.iterations} iterations, cost "
+                f"{rec.cost:.5g}, {'feasible' if ok else f'violation {rec.max_violation:.3g}'} ({rec.solve_time_s:.2f} s)")
             if ok:
-                results.append((rec.cost, k, x, rec))
+                results.append((rec.cost, k + 1, x, rec))
+
+        t_wall0 = time.perf_counter()
+        solve_each(one, len(runs), settings.workers, record)
+        t_wall += time.perf_counter() - t_wall0
         if not results:
             least = least_motion(config)
             x, rec = problem.solve([least[p] for p in problem.free], "least motion", margins, scales)
             t_solve += rec.solve_time_s
+            t_wall += rec.solve_time_s
             starts_log.append(rec)
             if rec.status in _CONVERGED and rec.max_violation < 1e-6:
                 results.append((rec.cost, 0, x, rec))
@@ -382,7 +400,7 @@ def tune_envelope(config: TuningConfig, cases: Sequence[TrimCase], platform, bas
             return EnvelopeResult(trims, bool(schedule), float(smoothness),
                                   float(sum(tr.weight * tr.cost for tr in trims) + smooth), smooth, best.status,
                                   best.iterations, t_solve, t_build, starts_log, rnd, problem.n_variables,
-                                  problem.n_constraints)
+                                  problem.n_constraints, t_wall)
         new_set = False
         for t, fail in enumerate(failing):
             if not fail:
@@ -508,5 +526,5 @@ def envelope_record(result: EnvelopeResult, cases: Sequence[TrimCase], config: T
                                                        ["cost_evaluated"] for tr in result.trims),
                                       **{n: summed[n] for n in baselines}},
             "feasible_everywhere": {"optimised": result.feasible, **feasible_all},
-            "trims": trims, "solver": result.solver_dict()}
+            "trims": trims, "solver": result.solver_dict(), "timing": result.timing_dict()}
 
