@@ -196,6 +196,14 @@ def test_cli_two_trims_json(tmp_path, capsys):
     assert doc["trims"]["20"]["sets"]["optimised"]["params"] == doc["trims"]["80"]["sets"]["optimised"]["params"]
     text = envelope_table(doc)  # the table the command prints, from the same record
     assert "20 kt (weight 1; tasks accel-decel, mode-excitation)" in text and "every trim" in text
+    # times only under "timing" (and on the table's last line): a second run differs only there
+    assert set(doc["timing"]) == {"solve_s", "solve_wall_s", "build_s", "per_start_s"}
+    assert not any("time" in k for k in doc["solver"])
+    assert text.splitlines()[-1].startswith("timing: ") and sum("timing" in line for line in text.splitlines()) == 1
+    assert main(["tune", "--tuning", str(path), "--quiet", "--json", "--task", "accel-decel",
+                 "--task", "mode-excitation", "--workers", "1"]) == 0  # the default ran on every core
+    again = json.loads(capsys.readouterr().out)
+    assert {k: v for k, v in again.items() if k != "timing"} == {k: v for k, v in doc.items() if k != "timing"}
 
 
 def test_a_trim_the_vehicle_lacks_names_the_trims_key(capsys):
