@@ -265,9 +265,7 @@ class PerceptionFilter:
 
     def __init__(self, A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, step: float,
                  hold: str = DEFAULT_HOLD) -> None:
-        from scipy import linalg
-
-        from .lti import Recursion
+        from .lti import Recursion, expm
 
         if hold not in HOLDS:
             raise ValueError(f"hold must be one of {', '.join(HOLDS)}, found {hold!r}")
@@ -277,7 +275,7 @@ class PerceptionFilter:
         n = self.n = A.shape[0]
         M = np.zeros((n + 2, n + 2))
         M[:n, :n], M[:n, n:n + 1], M[n, n + 1] = A * self.step, B * self.step, 1.0
-        E = linalg.expm(M)
+        E = expm(M)
         self.Phi = E[:n, :n]
         g0, g1 = E[:n, n], (E[:n, n + 1] if hold == "foh" else np.zeros(n))
         self.C = np.asarray(C, dtype=float).reshape(-1)

@@ -575,9 +575,9 @@ def _pilot_gain(Ad: np.ndarray, Bd: np.ndarray, ground: np.ndarray, climb: np.nd
     Q[n, n] = 1 / w["distance_m"] ** 2
     Q[n + 1, n + 1] = 1 / w["height_m"] ** 2
     R = np.eye(m) / w["control"] ** 2
-    from scipy import linalg
+    from .lti import solve_dare
 
-    P = linalg.solve_discrete_are(Aa, Ba, Q * dt, R * dt)
+    P = solve_dare(Aa, Ba, Q * dt, R * dt)
     return np.linalg.solve(R * dt + Ba.T @ P @ Ba, Ba.T @ P @ Aa)
 
 

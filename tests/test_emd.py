@@ -48,13 +48,17 @@ def test_one_go_agrees(model20, washouts, name):
     """Thesis method (combined eigenvectors with a unity bypass) = H(lambda) y_v, to 1e-9.
 
     Absolute for the analysis mode; relative for the slow modes, whose fx component is so small that
-    the ratio reaches 1e4 (mode 6 with emd-ah64)."""
+    the ratio reaches 1e4 (mode 6 with emd-ah64). A ratio that large means the mode lies next to a
+    pole of the washout, where a rounding-level change of either computation moves the ratio by
+    its square times that change (d/ds of 1/(s - p) is -1/(s - p)^2): above 1e3 the bound grows
+    with the ratio once more (on one machine's LAPACK the two agree to 2e-9 relative at 1.5e4)."""
     modes = eigenmodes(model20)
     for mode in (select_mode(modes, "fastest"), modes[2], modes[6]):
         a = distortion(washouts[name], mode)
         b = distortion_one_go(model20, washouts[name], mode)
         for c in ("q", "fx", "fz"):
-            scale = 1.0 if mode.index == 0 else max(1.0, abs(a.ratio[c]))
+            r = abs(a.ratio[c])
+            scale = 1.0 if mode.index == 0 else max(1.0, r) * max(1.0, r / 1e3)
             assert abs(a.ratio[c] - b.ratio[c]) < 1e-9 * scale
 
 

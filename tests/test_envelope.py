@@ -97,9 +97,12 @@ def test_one_trim_gives_the_plain_tune(model20):
     rng = np.array([config.bounds[p][1] - config.bounds[p][0] for p in free])
     got = np.array([env.trims[0].washout.params[p] for p in free])
     want = np.array([plain.washout.params[p] for p in free])
-    # IPOPT's tolerance is 1e-6; both solve the same NLP from the same start
-    np.testing.assert_allclose(got / rng, want / rng, atol=1e-5)
-    assert env.trims[0].cost == pytest.approx(plain.cost, rel=1e-5)
+    # the same NLP, to IPOPT's tolerance 1e-6 on the optimality conditions; the paths differ (the
+    # plain tune's last round starts near the previous optimum with a small barrier), and the
+    # optimum is flat along the active limits (seen: sets 2e-5 of the surge damping's range apart
+    # with costs equal to 1e-7), so the parameters agree to 1e-4 of their ranges, the costs to 1e-7
+    np.testing.assert_allclose(got / rng, want / rng, atol=1e-4)
+    assert env.trims[0].cost == pytest.approx(plain.cost, rel=1e-7)
 
 
 @pytest.fixture(scope="module")
