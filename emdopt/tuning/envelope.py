@@ -32,7 +32,7 @@ from ..perception import PerceptionModel, task_perceived_error
 from ..platform import room_m
 from ..tasks import TaskHistory
 from .sensitivity import SharedEvaluation
-from .tune import (_CONVERGED, SolverSettings, StartRecord, TuningConfig, TuningProblem, _check_margin,
+from .tune import (_CONVERGED, SolverSettings, StartRecord, TuningConfig, TuningProblem, _Callback, _check_margin,
                    _explain_failure, _perception, _shortfall, emd_cost, least_motion, perceived_modal_cost,
                    simulate_tasks, start_points, tuning_cost)
 from ..washout import Washout
@@ -50,6 +50,56 @@ ACCEPTABLE_VIOLATION = 1e-7
 """Largest constraint violation at which IPOPT may stop at an "acceptable" point of the envelope
 problem (IPOPT's own default, 1e-2, let the robust solve from set C stop at infeasible points);
 the settings' ``constr_viol_tol`` when given."""
+
+ACCEPTABLE_DUAL_INFEASIBILITY = 1.0
+"""Largest unscaled dual infeasibility of an "acceptable" stop of the envelope problem: IPOPT's
+``dual_inf_tol`` (its default, 1), the absolute test a converged point passes (IPOPT's own
+acceptable default, 1e10, is no test). The settings' ``dual_inf_tol`` when given."""
+
+ACCEPTABLE_COMPLEMENTARITY = 1e-4
+"""Largest unscaled complementarity of an "acceptable" stop of the envelope problem: IPOPT's
+``compl_inf_tol`` (its default, 1e-4), the absolute test a converged point passes, instead of its
+acceptable default 1e-2. IPOPT's relative tests (``tol``, ``acceptable_tol``) are on the problem
+as IPOPT scales it, and it scales the objective by the gradient at the start: from set C, where
+the 0 kt cost is 2.4e5 thr^2 next to a pole of the washout (:func:`reflected_hessian`), by 2e-5,
+so its acceptable test passed with the barrier still worth 2e-3 thr^2 and the robust solve
+stopped at 1.2702 thr^2 short of its optimum 1.2681. The settings' ``compl_inf_tol`` when given."""
+
+
+def reflected_hessian(H: np.ndarray) -> np.ndarray:
+    """The symmetric matrix ``H`` with its eigenvalues replaced by their absolute values
+    (``H`` itself when it has no negative eigenvalue).
+
+    The Hessian the envelope problem hands IPOPT. The perceived modal cost of a trim whose
+    judged mode is real (the CH-47 at 0, 80 and 160 kt: eigenvalues -0.71, -2.47, -3.27 rad/s) is
+    infinite where a washout pole sits on the eigenvalue, ``H(lambda)`` having a pole there
+    (docs/emd.md): every filter with ``zeta = 1`` (tilt, pitch) has a double pole at ``-w``, and
+    ``w = |lambda|`` lies inside the bounds. Near those walls the cost grows as ``(w -
+    |lambda|)^-4`` and the Lagrangian Hessian spans -7e11 to 6e15 (measured at the robust
+    solve's iterates from set C, where the 0 kt cost is 2.4e5 thr^2 for an optimum of 0.07).
+    IPOPT corrects an indefinite Hessian by adding ``delta I`` with ``delta`` above the most
+    negative eigenvalue: that shrinks the step in every direction, not only along the negative
+    curvature, and the solve crawled (``delta`` of 1 to 1e5 in scaled units for most iterations,
+    steps of 1e-4, 90 to 300 iterations) along a path that rounding-level differences changed.
+    Reflecting the eigenvalues is the modified Newton step (Nocedal and Wright, Numerical
+    Optimization, 2nd ed., section 3.4; Gill, Murray and Wright, Practical Optimization, 4.4.2):
+    each direction is scaled by the magnitude of its own curvature, a positive definite Hessian
+    is kept exactly (so the local convergence at a regular minimum is Newton's), and IPOPT, whose
+    barrier adds positive curvature on every bounded variable, needs no correction. The matrix
+    has the size of the washout parameters (11, or 11 per trim for a schedule), so its
+    eigendecomposition costs nothing beside the recursions."""
+    H = np.asarray(H, dtype=float)
+    H = 0.5 * (H + H.T)
+    ev, V = np.linalg.eigh(H)
+    if ev.size == 0 or ev[0] >= 0:
+        return H
+    return (V * np.abs(ev)) @ V.T
+
+
+def _symmetric(upper) -> np.ndarray:
+    """The full symmetric matrix of an upper-triangular CasADi matrix."""
+    U = np.triu(np.asarray(ca.DM(upper).full(), dtype=float))
+    return U + np.triu(U, 1).T
 
 
 @dataclass(frozen=True)
@@ -199,13 +249,27 @@ class EnvelopeProblem:
         p_sym = ca.MX.sym("p", 0, 1)
         self._objective = ca.Function("envelope_f", [X], [f])
         opts = dict(self.settings.ipopt_options())
-        # an "acceptable" stop must satisfy the constraints as a converged one does: the tuner
-        # rejects a set that violates them, and the robust problem, its objective spanning orders
-        # of magnitude between the starts and the optimum, otherwise stopped at such points
+        # an "acceptable" stop must satisfy the absolute tests a converged one does (constraint
+        # violation, dual infeasibility, complementarity): the tuner rejects a set that violates
+        # the constraints, and the robust problem, its objective spanning orders of magnitude
+        # between the starts and the optimum, otherwise stopped at infeasible points, or short of
+        # the optimum (ACCEPTABLE_COMPLEMENTARITY)
         opts.setdefault("ipopt.acceptable_constr_viol_tol", opts.get("ipopt.constr_viol_tol", ACCEPTABLE_VIOLATION))
+        opts.setdefault("ipopt.acceptable_dual_inf_tol", opts.get("ipopt.dual_inf_tol", ACCEPTABLE_DUAL_INFEASIBILITY))
+        opts.setdefault("ipopt.acceptable_compl_inf_tol", opts.get("ipopt.compl_inf_tol", ACCEPTABLE_COMPLEMENTARITY))
+        hess = ca.Function("envelope_hess_l", [X, p_sym, lam_f, lam_g], [H])
+        if opts.get("ipopt.hessian_approximation", "exact") == "exact" and len(self.problems) > 1:
+            # the exact Hessian with its negative eigenvalues reflected (reflected_hessian); one
+            # trim alone is the plain tune's NLP, solved as tune() solves it
+            d, m = ca.Sparsity.dense, self.n_constraints
+            exact = hess
+            self._hessian = hess = _Callback(
+                "envelope_hess_reflected",
+                lambda x, p, s, lam: [ca.triu(ca.DM(reflected_hessian(_symmetric(exact(x, p, s, lam)))))],
+                [d(N, 1), d(0, 1), d(1, 1), d(m, 1)], [ca.Sparsity.upper(N)])
         opts.update({"grad_f": ca.Function("envelope_grad_f", [X, p_sym], [f, grad]),
                      "jac_g": ca.Function("envelope_jac_g", [X, p_sym], [ca.vertcat(*gjs), J]),
-                     "hess_lag": ca.Function("envelope_hess_l", [X, p_sym, lam_f, lam_g], [H])})
+                     "hess_lag": hess})
         return ca.nlpsol("envelope", "ipopt", {"x": X, "f": f, "g": g}, opts)
 
     def smoothness_cost(self, x: Sequence[float]) -> float:
