@@ -204,3 +204,44 @@ def test_a_trim_the_vehicle_lacks_names_the_trims_key(capsys):
     assert main(["tune", "--tuning", "envelope", "--vehicle", "c172x-6dof", "--quiet"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "envelope.yaml:" in err[0] and ": trims: " in err[0] and "available: 100, 80 kt" in err[0]
+
+
+@pytest.mark.parametrize("scale", [1.0, 1 + 1e-9, 1 - 1e-9], ids=["set-C", "set-C-plus-1e-9", "set-C-minus-1e-9"])
+def test_robust_solve_from_set_c_converges_and_is_feasible_at_every_trim(envelope, scale):
+    """The 4-trim robust NLP (every task of every trim in it) solved once from set C, and from set C
+    perturbed at rounding level: IPOPT converges to its tolerance (not an acceptable stop, not the
+    iteration limit) near the washout poles on the 0 kt mode's real eigenvalue (reflected_hessian),
+    and the set it returns keeps the platform inside its limits along every task at every trim in
+    the plain simulator."""
+    from emdopt.tuning.envelope import EnvelopeProblem
+    from emdopt.tuning.tune import start_points
+    from emdopt.washout import Washout
+
+    config, cases, platform, _ = envelope
+    problem = EnvelopeProblem(config, cases, platform, [range(len(c.histories)) for c in cases],
+                              SolverSettings(**config.solver))
+    x0 = dict(start_points(config, {"emd-ch47": get_washout("emd-ch47")}))["emd-ch47"]
+    x, rec = problem.solve(x0 * scale, "emd-ch47", [config.margin_m] * len(cases), [1.0] * len(cases))
+    assert rec.status == "Solve_Succeeded" and rec.max_violation < 1e-6
+    for case, p in zip(cases, problem.problems):
+        washout = Washout(name="robust", structure=config.structure, params=p.params(x),
+                          tilt_rate_limit=config.tilt_rate_limit)
+        for h in case.histories:
+            m = simulate_washout(washout, h)
+            u = workspace_usage(platform, m.pose, margin_m=config.margin_m)
+            assert u.feasible and not m.tilt_rate_limited, (case.trim_kt, h.name)
+
+
+def test_reflected_hessian_keeps_a_positive_semidefinite_matrix_and_flips_negative_curvature():
+    from emdopt.tuning.envelope import reflected_hessian
+
+    rng = np.random.default_rng(3)
+    Q, _ = np.linalg.qr(rng.standard_normal((5, 5)))
+    psd = (Q * [1e-3, 0.1, 1.0, 10.0, 1e6]) @ Q.T
+    assert np.array_equal(reflected_hessian(psd), 0.5 * (psd + psd.T))
+    H = (Q * [-1e5, -2.0, 0.0, 3.0, 1e9]) @ Q.T
+    R = reflected_hessian(H)
+    np.testing.assert_allclose(np.linalg.eigvalsh(R), [0.0, 2.0, 3.0, 1e5, 1e9], atol=1e-6 * 1e9)
+    # the same eigenvectors: the reflection only changes the curvature along each of them
+    for lam, v in zip([1e5, 2.0, 0.0, 3.0, 1e9], Q.T):
+        np.testing.assert_allclose(R @ v, lam * v, atol=1e-6 * 1e9)
