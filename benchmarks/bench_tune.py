@@ -24,8 +24,10 @@ comparison alone.
 Then the 4-trim robust solve (CH-47 at 0, 20, 80 and 160 kt, configs/tuning/envelope.yaml, one
 set for every trim, every task of every trim in the NLP) against the single-trim baseline (the 20 kt
 problem alone, the same tasks, the same start: set C), one IPOPT solve each, median of ``--repeat``
-runs (target: the robust solve under 2 s); and the whole envelope tune against the whole 20 kt
-tune. ``--envelope-only`` runs this comparison alone. Prints a table; ``--json`` adds a last line
+runs with each run's iterations (target: the robust solve from set C converged and under 2 s); the
+whole envelope tune against the whole 20 kt tune; and the robust solve from several starts (set C,
+set C perturbed by 1e-9 and 1e-6, the tuning file's other starts), with the median and the worst.
+``--envelope-only`` runs this comparison alone. Prints a table; ``--json`` adds a last line
 with the results.
 
 Last, long tasks (``--long-only`` runs these alone): the whole :func:`emdopt.tuning.tune.tune` at the
@@ -262,7 +264,10 @@ def long_tasks(blas_threads: int | None = None) -> list[dict]:
 
 def envelope_against_single(repeat: int) -> dict:
     """The 4-trim robust solve against the 20 kt solve alone (same start, all tasks in the NLP), and
-    the whole envelope tune against the whole 20 kt tune."""
+    the whole envelope tune against the whole 20 kt tune; then the robust solve from several
+    starts: set C, set C scaled by 1 +- 1e-9 and 1 + 1e-6 (rounding-level and slightly larger
+    differences), and the other starts of the tuning file (the other published sets, the spread
+    start), one solve each, with the median and the worst."""
     from emdopt.tuning.envelope import EnvelopeProblem, envelope_cases, tune_envelope
     from emdopt.tuning.tune import tune
 
@@ -271,12 +276,13 @@ def envelope_against_single(repeat: int) -> dict:
     platform = get_platform(config.platform)
     baselines = {n: get_washout(n) for n in config.baselines}
     settings = SolverSettings(**config.solver)
-    x0 = start_points(config, baselines)[0][1]  # set C mapped onto the structure
+    starts = start_points(config, baselines)
+    x0 = starts[0][1]  # set C mapped onto the structure
     single = [c for c in cases if c.trim_kt == 20]
-    out = {}
+    out, problems = {}, {}
     for name, cs in (("single trim, 20 kt (baseline)", single), ("robust, 4 trims", cases)):
         t0 = time.perf_counter()
-        prob = EnvelopeProblem(config, cs, platform, [range(len(c.histories)) for c in cs], settings)
+        prob = problems[name] = EnvelopeProblem(config, cs, platform, [range(len(c.histories)) for c in cs], settings)
         build = time.perf_counter() - t0
         recs = [prob.solve(x0, "emd-ch47", [config.margin_m] * len(cs), [1.0] * len(cs))[1] for _ in range(repeat)]
         walls = []
@@ -287,25 +293,50 @@ def envelope_against_single(repeat: int) -> dict:
             else:
                 r = tune_envelope(config, cs, platform, baselines, settings)
             walls.append(time.perf_counter() - t0)
-        out[name] = {"solve_s": float(np.median([r_.solve_time_s for r_ in recs])), "build_s": build,
-                     "iterations": recs[-1].iterations, "status": recs[-1].status, "constraints": prob.n_constraints,
-                     "ms_per_iteration": 1e3 * float(np.median([r_.solve_time_s for r_ in recs])) / max(recs[-1].iterations, 1),
+        solve_s = float(np.median([r_.solve_time_s for r_ in recs]))
+        out[name] = {"solve_s": solve_s, "build_s": build, "iterations": [r_.iterations for r_ in recs],
+                     "status": sorted({r_.status for r_ in recs}), "constraints": prob.n_constraints,
+                     "ms_per_iteration": 1e3 * float(np.median([r_.solve_time_s / max(r_.iterations, 1) for r_ in recs])),
                      "solve_cost": recs[-1].cost,
                      "tune_wall_s": float(np.median(walls)), "tune_solves": len(r.starts), "tune_cost": r.cost}
     b, e = out["single trim, 20 kt (baseline)"], out["robust, 4 trims"]
     print(f"Robust tuning over the envelope: CH-47 at {', '.join(f'{c.trim_kt:g}' for c in cases)} kt, SRS, the tasks of "
-          f"configs/tuning/envelope.yaml (100 Hz), one IPOPT solve from set C (median of {repeat}), and the whole tune "
-          f"(median of {max(1, repeat // 2)})")
-    print(f"{'problem':<32}{'constr.':>8}{'build [s]':>10}{'solve [s]':>10}{'iter.':>7}{'ms/iter.':>9}"
+          f"configs/tuning/envelope.yaml (100 Hz), one IPOPT solve from set C ({repeat} runs: median time, each run's "
+          f"iterations), and the whole tune (median of {max(1, repeat // 2)})")
+    print(f"{'problem':<32}{'constr.':>8}{'build [s]':>10}{'solve [s]':>10}{'iter. per run':>15}{'ms/iter.':>9}"
           f"{'solve cost':>11}{'tune [s]':>10}{'solves':>8}{'tune cost':>11}  status")
     for name, r in out.items():
-        print(f"{name:<32}{r['constraints']:>8}{r['build_s']:>10.3f}{r['solve_s']:>10.3f}{r['iterations']:>7}"
+        its = ",".join(str(i) for i in r["iterations"])
+        print(f"{name:<32}{r['constraints']:>8}{r['build_s']:>10.3f}{r['solve_s']:>10.3f}{its:>15}"
               f"{r['ms_per_iteration']:>9.1f}{r['solve_cost']:>11.5g}{r['tune_wall_s']:>10.2f}{r['tune_solves']:>8}"
-              f"{r['tune_cost']:>11.5g}  {r['status']}")
+              f"{r['tune_cost']:>11.5g}  {', '.join(r['status'])}")
+    converged = e["status"] == ["Solve_Succeeded"]
     print(f"robust / single: {e['solve_s'] / b['solve_s']:.2f}x per solve, {e['ms_per_iteration'] / b['ms_per_iteration']:.2f}x "
-          f"per iteration, {e['tune_wall_s'] / b['tune_wall_s']:.2f}x whole tune (target: the robust solve under 2 s: "
-          f"{'met' if e['solve_s'] < 2 else 'NOT met'}; the robust solve's iterations from set C change with "
-          "rounding-level differences of its derivatives: compare ms/iter.)")
+          f"per iteration, {e['tune_wall_s'] / b['tune_wall_s']:.2f}x whole tune (target: the robust solve from set C "
+          f"converged and under 2 s: {'met' if converged and e['solve_s'] < 2 else 'NOT met'})")
+
+    prob = problems["robust, 4 trims"]
+    runs = [("emd-ch47 (set C)", x0), ("set C x (1 + 1e-9)", x0 * (1 + 1e-9)), ("set C x (1 - 1e-9)", x0 * (1 - 1e-9)),
+            ("set C x (1 + 1e-6)", x0 * (1 + 1e-6))] + [(label, x) for label, x in starts[1:]]
+    rows = []
+    for label, x in runs:
+        rec = prob.solve(x, label, [config.margin_m] * len(cases), [1.0] * len(cases))[1]
+        rows.append({"start": label, "status": rec.status, "iterations": rec.iterations, "solve_s": rec.solve_time_s,
+                     "cost": rec.cost, "max_violation": rec.max_violation})
+    print("the robust solve from several starts (one solve each):")
+    print(f"{'start':<24}{'iter.':>7}{'solve [s]':>10}{'cost':>11}{'max viol.':>11}  status")
+    for r in rows:
+        print(f"{r['start']:<24}{r['iterations']:>7}{r['solve_s']:>10.3f}{r['cost']:>11.5g}{r['max_violation']:>11.2e}  "
+              f"{r['status']}")
+    its, ts = [r["iterations"] for r in rows], [r["solve_s"] for r in rows]
+    worst = max(rows, key=lambda r: r["solve_s"])
+    ok = sum(r["status"] == "Solve_Succeeded" for r in rows)
+    print(f"over the {len(rows)} starts: {ok} converged (Solve_Succeeded); iterations median {np.median(its):g}, worst "
+          f"{max(its)}; solve time median {np.median(ts):.3f} s, worst {worst['solve_s']:.3f} s ({worst['start']}, "
+          f"{worst['status']})")
+    out["robust, several starts"] = {"rows": rows, "converged": ok, "iterations_median": float(np.median(its)),
+                                     "iterations_worst": max(its), "solve_s_median": float(np.median(ts)),
+                                     "solve_s_worst": worst["solve_s"]}
     return out
 
 
