@@ -75,12 +75,13 @@ def reflected_hessian(H: np.ndarray) -> np.ndarray:
     infinite where a washout pole sits on the eigenvalue, ``H(lambda)`` having a pole there
     (docs/emd.md): every filter with ``zeta = 1`` (tilt, pitch) has a double pole at ``-w``, and
     ``w = |lambda|`` lies inside the bounds. Near those walls the cost grows as ``(w -
-    |lambda|)^-4`` and the Lagrangian Hessian spans -7e11 to 6e15 (measured at the robust
-    solve's iterates from set C, where the 0 kt cost is 2.4e5 thr^2 for an optimum of 0.07).
-    IPOPT corrects an indefinite Hessian by adding ``delta I`` with ``delta`` above the most
-    negative eigenvalue: that shrinks the step in every direction, not only along the negative
-    curvature, and the solve crawled (``delta`` of 1 to 1e5 in scaled units for most iterations,
-    steps of 1e-4, 90 to 300 iterations) along a path that rounding-level differences changed.
+    |lambda|)^-4`` (set C: 2.4e5 thr^2 at 0 kt, for 0.07 at the optimum), and along the robust
+    solve from set C the Lagrangian Hessian IPOPT asked for was indefinite at 99 of 105
+    iterations, its eigenvalues spanning -2.3e3 to 3.1e9 (IPOPT's scaling included). IPOPT
+    corrects an indefinite Hessian by adding ``delta I`` until the KKT matrix has the right
+    inertia: that shrinks the step in every direction, not only along the negative curvature,
+    and the solve crawled (a correction at most iterations, steps down to 1e-4, 60 to 300
+    iterations) along a path that rounding-level differences changed.
     Reflecting the eigenvalues is the modified Newton step (Nocedal and Wright, Numerical
     Optimization, 2nd ed., section 3.4; Gill, Murray and Wright, Practical Optimization, 4.4.2):
     each direction is scaled by the magnitude of its own curvature, a positive definite Hessian
