@@ -1,13 +1,14 @@
 """End-to-end time of ``emdopt tune --vehicle ch47`` (a fresh process each run, median of several)
-and the import time of ``emdopt.cli`` and of the parser with every command registered, each in a
-fresh process (``python -X importtime`` for the module import).
+with the command's defaults (the starts side by side on every core) against ``--workers 1`` and
+against no bytecode cache, in one run and interleaved; and the import time of ``emdopt.cli`` and
+of the parser with every command registered, each in a fresh process (``python -X importtime``).
 
     python benchmarks/bench_cli.py [--runs N] [--json]
 
-The tune's own ``timing`` (IPOPT solve, NLP build) is read from its JSON, so the rest of the wall
-time -- interpreter start, imports, model, tasks, verification, output -- shows beside it; and the
-import time of the heavy modules one tune process loads (``-X importtime``: scipy.signal, which
-imports scipy.stats, costs about half a second and is not needed by the tuner's numerics).
+The tune's own ``timing`` (IPOPT's solves, their sum and wall time, NLP build) is read from its
+JSON, so the rest of the wall time -- interpreter start, imports, model, tasks, verification,
+output -- shows beside it; and the import time of the heavy packages one tune process loads
+(none of scipy: the tune runs on numpy's kernels, emdopt.lti).
 """
 
 from __future__ import annotations
