@@ -30,3 +30,9 @@ class TaskValidityError(ConfigError):
 
 class OutputError(EmdoptError):
     """An output file or folder cannot be written (message names the option and path)."""
+
+
+INTERRUPTS: list = []
+"""Ctrl-C presses the command line has seen during its command (its SIGINT handler appends one
+each): a callback that fails while one is noted reports the interrupt, not the failure it caused
+inside CasADi's argument conversion."""

@@ -341,13 +341,13 @@ class _WarmSolver:
 
     def solve(self, x0, multipliers, label: str, margin_m: float, tilt_scale: float):
         """``(x, StartRecord)`` as :meth:`TuningProblem.solve` gives them."""
-        from .tuning.tune import StartRecord
+        from .tuning.tune import StartRecord, run_solver
 
         p = self.problem
         t0 = time.perf_counter()
         x0 = np.clip(np.asarray(x0, dtype=float), p.lbx, p.ubx)
-        sol = self.solver(x0=x0, lam_x0=multipliers[0], lam_g0=multipliers[1], lbx=p.lbx, ubx=p.ubx, lbg=p.lbg,
-                          ubg=p.upper_bounds(margin_m, tilt_scale))
+        sol = run_solver(self.solver, x0=x0, lam_x0=multipliers[0], lam_g0=multipliers[1], lbx=p.lbx, ubx=p.ubx,
+                         lbg=p.lbg, ubg=p.upper_bounds(margin_m, tilt_scale))
         st = self.solver.stats()
         x = np.array(sol["x"]).ravel()
         rec = StartRecord(label, st.get("return_status", "unknown"), int(st.get("iter_count", -1)), p.cost(x),

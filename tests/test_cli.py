@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import signal
 import subprocess
 import sys
 
@@ -129,3 +130,34 @@ def test_subprocess_evaluate():
     bad = subprocess.run([sys.executable, "-m", "emdopt", "evaluate", "--washout", "nope"],
                          capture_output=True, text=True, timeout=120)
     assert bad.returncode == 2 and "Traceback" not in bad.stderr and bad.stderr.count("\n") == 1
+
+
+@pytest.mark.skipif(not hasattr(signal, "SIGINT") or sys.platform == "win32", reason="POSIX signals")
+@pytest.mark.parametrize("args, delay", [(["tune", "--vehicle", "ch47"], 0.3), (["tune", "--vehicle", "ch47"], 0.8),
+                                         (["tune", "--vehicle", "ch47"], 1.1), (["tune", "--tuning", "envelope"], 3.0)])
+def test_ctrl_c_ends_the_command_as_interrupted(args, delay):
+    """Ctrl-C (SIGINT to the process group, as a terminal sends it) at any moment: exit 130 with one
+    line, or death by SIGINT when it lands after the command's own handling; never a traceback or
+    an internal error, and no process left behind (the starts' forked copies die with it)."""
+    import os
+    import time
+
+    proc = subprocess.Popen([sys.executable, "-m", "emdopt", *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            start_new_session=True, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    time.sleep(delay)
+    sent = proc.poll() is None
+    if sent:
+        os.killpg(proc.pid, signal.SIGINT)
+    out, err = proc.communicate(timeout=300)
+    text = err.decode()
+    assert "Traceback" not in text and "internal error" not in text, text[-2000:]
+    assert proc.returncode in ((130, -signal.SIGINT) if sent else (0,)), (proc.returncode, text[-500:])
+    if proc.returncode == 130:
+        assert text.rstrip().splitlines()[-1] == "emdopt: interrupted"
+    time.sleep(0.5)
+    try:
+        os.killpg(proc.pid, 0)  # the group still has a member: a copy left running
+        left = True
+    except ProcessLookupError:
+        left = False
+    assert not left

@@ -9,9 +9,12 @@ is an internal error, one line and exit code 3 (see :func:`main`).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import os
+import signal
 import sys
+import threading
 
 # The command line's numerical work is many small matrix products, for which OpenBLAS's worker
 # threads only spin: one thread halves a long tune on a two-core machine (benchmarks/bench_tune.py
@@ -55,6 +58,37 @@ def main(argv: list[str] | None = None) -> int:
     """
     os.environ.setdefault("MPLBACKEND", "Agg")
     debug = os.environ.get("EMDOPT_DEBUG", "") not in ("", "0")
+    with _noting_interrupts() as interrupted:
+        return _main(argv, debug, interrupted)
+
+
+@contextlib.contextmanager
+def _noting_interrupts():
+    """Within the block, Ctrl-C still raises KeyboardInterrupt, and is also noted (the yielded
+    list): CasADi turns an interrupt inside IPOPT or its function factory into a failed solve or
+    a RuntimeError, which must still end the command as interrupted (exit 130)."""
+    noted: list = []
+    previous = signal.getsignal(signal.SIGINT) if threading.current_thread() is threading.main_thread() else None
+    if previous is not signal.default_int_handler:
+        yield noted  # ignored (a background job) or handled by the caller: left as it is
+        return
+
+    from ..errors import INTERRUPTS
+
+    def handler(signum, frame):
+        noted.append(True)
+        INTERRUPTS.append(True)
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGINT, handler)
+    try:
+        yield noted
+    finally:
+        signal.signal(signal.SIGINT, previous)
+        INTERRUPTS.clear()
+
+
+def _main(argv, debug: bool, interrupted: list) -> int:
     try:
         parser = build_parser()
         try:
@@ -68,6 +102,9 @@ def main(argv: list[str] | None = None) -> int:
         from ._common import flush_warnings
 
         flush_warnings(args)  # after the output: a failing command's error stays its only stderr line
+        if interrupted:  # an interrupt swallowed on the way (by CasADi): the command did not run as asked
+            print("emdopt: interrupted", file=sys.stderr)
+            return 130
         return code
     except InfeasibleError as exc:  # no feasible set: the documented exit code of `tune` (4)
         print(f"emdopt: error: {_one_line(exc)}", file=sys.stderr)
@@ -102,6 +139,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"emdopt: error: {where}{_one_line(exc.strerror or exc)}", file=sys.stderr)
         return 2
     except Exception as exc:
+        if interrupted:  # an interrupt CasADi reported as its own error
+            print("emdopt: interrupted", file=sys.stderr)
+            return 130
         if debug:
             raise
         print(f"emdopt: internal error: {type(exc).__name__}: {_one_line(exc)} "

@@ -34,7 +34,7 @@ from ..tasks import TaskHistory
 from .parallel import solve_each
 from .sensitivity import SharedEvaluation
 from .tune import (_CONVERGED, SolverSettings, StartRecord, TuningConfig, TuningProblem, _Callback, _check_margin,
-                   _explain_failure, _perception, _shortfall, emd_cost, least_motion, perceived_modal_cost,
+                   _explain_failure, _perception, _shortfall, run_solver, emd_cost, least_motion, perceived_modal_cost,
                    simulate_tasks, start_points, tuning_cost)
 from ..washout import Washout
 
@@ -301,8 +301,8 @@ class EnvelopeProblem:
             x0 = np.tile(x0, self.n_variables // max(x0.size, 1))
         t0 = time.perf_counter()
         lbg = np.concatenate([p.lbg for p in self.problems])
-        sol = self.solver(x0=np.clip(x0, self.lbx, self.ubx), lbx=self.lbx, ubx=self.ubx, lbg=lbg,
-                          ubg=self.bounds(margins, tilt_scales))
+        sol = run_solver(self.solver, x0=np.clip(x0, self.lbx, self.ubx), lbx=self.lbx, ubx=self.ubx, lbg=lbg,
+                         ubg=self.bounds(margins, tilt_scales))
         st = self.solver.stats()
         x = np.array(sol["x"]).ravel()
         rec = StartRecord(label, st.get("return_status", "unknown"), int(st.get("iter_count", -1)), self.cost(x),

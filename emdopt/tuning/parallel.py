@@ -22,6 +22,9 @@ import warnings
 from typing import Any, Callable
 
 
+_MASKS = hasattr(signal, "pthread_sigmask") and hasattr(signal, "SIGINT")
+
+
 def available_workers() -> int:
     """The cores this process may run on (its CPU affinity), at least 1."""
     try:
@@ -53,16 +56,29 @@ def solve_each(solve: Callable[[int], Any], n: int, workers: int = 1,
     try:
         for _ in range(workers - 1):
             res_r, res_w = os.pipe()
-            with warnings.catch_warnings():
-                # Python 3.12+ warns about fork() in a process with threads; the copy runs only
-                # the solve and leaves by os._exit, never touching a lock another thread held
-                warnings.simplefilter("ignore", DeprecationWarning)
-                pid = os.fork()
+            # Ctrl-C held back until the copy is on the list of copies to stop (here) and takes
+            # the default action (there): one arriving in between would leave a copy running
+            mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT}) if _MASKS else None
+            pid = -1
+            try:
+                with warnings.catch_warnings():
+                    # Python 3.12+ warns about fork() in a process with threads; the copy runs only
+                    # the solve and leaves by os._exit, never touching a lock another thread held
+                    warnings.simplefilter("ignore", DeprecationWarning)
+                    pid = os.fork()
+                if pid != 0:
+                    os.close(res_w)
+                    children.append((pid, res_r))
+            finally:
+                if pid != 0 and mask is not None:
+                    signal.pthread_sigmask(signal.SIG_SETMASK, mask)
             if pid == 0:  # the copy
                 code = 1
                 try:
                     os.close(res_r)
                     signal.signal(signal.SIGINT, signal.SIG_DFL)  # interrupted with the command
+                    if mask is not None:
+                        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
                     done = []
                     while True:
                         b = os.read(todo_r, 1)
@@ -77,8 +93,6 @@ def solve_each(solve: Callable[[int], Any], n: int, workers: int = 1,
                     code = 0
                 finally:
                     os._exit(code)
-            os.close(res_w)
-            children.append((pid, res_r))
         while True:
             b = os.read(todo_r, 1)
             if not b:

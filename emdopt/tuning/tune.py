@@ -38,7 +38,7 @@ import numpy as np
 from .._complex import Cx
 from ..constants import DEFAULT_TILT_RATE_LIMIT
 from ..emd import Eigenmode, distortion, distortion_ratios
-from ..errors import ConfigError, InfeasibleError, SolverError
+from ..errors import INTERRUPTS, ConfigError, InfeasibleError, SolverError
 from ..motion import simulate_washout
 from .parallel import solve_each
 from .peaks import NumericPeaks, PerceivedTaskCost, describe, difference, signals_of
@@ -292,6 +292,26 @@ def tuning_cost(washout: Washout, config: TuningConfig, modes: Sequence[tuple[Ei
     return wm * modal + wt * task
 
 
+_INTERRUPTED: list = []
+"""Set by a callback interrupted (Ctrl-C) inside IPOPT: CasADi catches the exception and IPOPT
+returns ``NonIpopt_Exception_Thrown``, which :func:`run_solver` turns back into the interrupt."""
+
+
+def run_solver(solver, **kwargs):
+    """``solver(**kwargs)`` (a CasADi nlpsol), except that an interrupt (Ctrl-C) during the solve
+    is raised as :class:`KeyboardInterrupt` instead of ending as a failed solve."""
+    _INTERRUPTED.clear()
+    try:
+        sol = solver(**kwargs)
+    except KeyboardInterrupt:
+        _INTERRUPTED.clear()
+        raise
+    if _INTERRUPTED:
+        _INTERRUPTED.clear()
+        raise KeyboardInterrupt
+    return sol
+
+
 class _Callback(ca.Callback):
     """A CasADi function evaluated in Python (dense inputs and outputs)."""
 
@@ -314,7 +334,19 @@ class _Callback(ca.Callback):
         return self._out[i]
 
     def eval(self, args):
-        return self._fn(*[np.asarray(a.full() if hasattr(a, "full") else a, dtype=float) for a in args])
+        try:
+            return self._fn(*[np.asarray(a.full() if hasattr(a, "full") else a, dtype=float) for a in args])
+        except KeyboardInterrupt:
+            _INTERRUPTED.append(True)  # CasADi turns it into a failed solve; run_solver raises it again
+            raise
+        except Exception:
+            # an interrupt in a callback this one calls, reported by CasADi as its own error, or
+            # one swallowed by CasADi's argument conversion (seen: "wrong number or type of arguments")
+            if _INTERRUPTED or INTERRUPTS:
+                _INTERRUPTED.append(True)
+                raise KeyboardInterrupt from None
+            raise
+
 
     def has_jacobian(self) -> bool:
         return self._jac is not None
@@ -736,7 +768,7 @@ class TuningProblem:
         ubx = self.ubx if ubx is None else np.asarray(ubx, dtype=float)
         x0 = np.clip(x0, lbx, ubx)
         solver = self.solver_with(NEAR_START) if near else self.solver
-        sol = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=self.lbg, ubg=ubg)
+        sol = run_solver(solver, x0=x0, lbx=lbx, ubx=ubx, lbg=self.lbg, ubg=ubg)
         stats = solver.stats()
         x = np.array(sol["x"]).ravel()
         rec = StartRecord(label, stats.get("return_status", "unknown"), int(stats.get("iter_count", -1)),
