@@ -59,7 +59,12 @@ def main(argv: list[str] | None = None) -> int:
     os.environ.setdefault("MPLBACKEND", "Agg")
     debug = os.environ.get("EMDOPT_DEBUG", "") not in ("", "0")
     with _noting_interrupts() as interrupted:
-        return _main(argv, debug, interrupted)
+        code = _main(argv, debug, interrupted)
+    if argv is None and threading.current_thread() is threading.main_thread():
+        # the command line's own process: its work and output are done, and a Ctrl-C now would
+        # only print a traceback from the interpreter's exit
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+    return code
 
 
 @contextlib.contextmanager
