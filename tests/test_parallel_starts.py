@@ -66,3 +66,17 @@ def test_an_error_in_a_copy_is_raised_here():
 def test_one_worker_runs_here_in_order():
     parent = os.getpid()
     assert solve_each(lambda k: (k, os.getpid() == parent), 3, workers=1) == [(0, True), (1, True), (2, True)]
+
+
+@pytest.mark.parametrize("bad", [0, -1, 1.5, True, "2"])
+def test_bad_worker_counts_are_one_line_errors(bad, capsys):
+    import emdopt
+    from emdopt.cli import main
+    from emdopt.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="workers: expected a whole number"):
+        emdopt.tune("ch47", workers=bad)
+    if isinstance(bad, int) and not isinstance(bad, bool):
+        assert main(["tune", "--vehicle", "ch47", "--workers", str(bad)]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "--workers: expected a whole number >= 1" in err
