@@ -137,29 +137,27 @@ class Recursion:
     the coordinates of the real Schur form ``Phi = Qs Ts Qs^T``, block by block (a real eigenvalue or
     a complex pair), each a banded triangular solve by LAPACK's ``dtbtrs``.
 
-    :meth:`run` takes and returns arrays in the original coordinates with time first;
-    :meth:`solve` runs in place on arrays with time last (the layout the filters run along), which
-    is how the sensitivities use it: any number of leading axes (tasks, parameters) are filtered in
-    the same calls. Its coordinates are those of ``T`` and ``Q`` (here ``T = Phi`` and ``Q = I``;
-    the sensitivities transform with them, whatever they are).
+    :meth:`run` takes and returns arrays with time first; :meth:`solve` runs in place on arrays
+    with time last (the layout the filters run along), which is how the sensitivities use it: any
+    number of leading axes (tasks, parameters) are filtered in the same calls. Both work in the
+    coordinates of ``Phi`` itself (the Schur form of a long recursion stays inside).
     """
 
     def __init__(self, Phi: np.ndarray) -> None:
         self.T = np.array(Phi, dtype=float)
         self.n = self.T.shape[0]
-        self.Q = np.eye(self.n)
         self._schur = None  # (Ts, Qs, blocks), when a long recursion needs it
 
     def run(self, f: np.ndarray, transpose: bool = False) -> np.ndarray:
         """States (time x ... x n) for a forcing of the same shape (time first); with
         ``transpose``, of the recursion with ``Phi^T`` instead."""
-        w = np.moveaxis(np.array(f, dtype=float), 0, -1).copy()  # (..., n, time), a new array
+        w = np.moveaxis(np.asarray(f, dtype=float), 0, -1).copy()  # (..., n, time), a new array
         self.solve(w, transpose)
         return np.moveaxis(w, -1, 0)
 
     def solve(self, w: np.ndarray, transpose: bool = False) -> np.ndarray:
         """In place: the forcing ``w`` (... x n x time, time last) becomes the states of
-        ``z_{k+1} = T z_k + w_k`` (``T^T`` with ``transpose``), ``z_0 = 0``; returns ``w``."""
+        ``z_{k+1} = Phi z_k + w_k`` (``Phi^T`` with ``transpose``), ``z_0 = 0``; returns ``w``."""
         N = w.shape[-1]
         if N == 0 or w.size == 0:
             return w

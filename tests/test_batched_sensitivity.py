@@ -38,15 +38,15 @@ def inputs():
     return [TaskInput(rng.normal(size=(N, 3)) * [0.05, 1.0, 1.0]) for N in (120, 37, 81)]
 
 
-def test_solve_in_schur_coordinates_equals_run():
+def test_solve_time_last_equals_run():
     rng = np.random.default_rng(8)
     Phi = np.diag([0.9, 0.95, 0.7]) + 0.05 * rng.normal(size=(3, 3))
     Phi[:2, :2] = [[0.9, -0.2], [0.2, 0.9]]  # a complex pair
     rec = Recursion(Phi)
     f = rng.normal(size=(50, 4, 3))
     for transpose in (False, True):
-        w = rec.Q.T @ np.moveaxis(f, 0, -1)
-        got = np.moveaxis(rec.Q @ rec.solve(w, transpose), -1, 0)
+        w = np.moveaxis(f, 0, -1).copy()
+        got = np.moveaxis(rec.solve(w, transpose), -1, 0)
         np.testing.assert_allclose(got, rec.run(f, transpose), rtol=0, atol=1e-13)
 
 

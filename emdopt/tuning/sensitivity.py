@@ -15,10 +15,9 @@ computed exactly, but numerically:
   from a small CasADi function of the parameters; their second derivatives, only ever needed
   contracted with weights, from another;
 - the chain's states obey ``x' = Phi x + Gamma u`` and their forward sensitivities
-  ``S_i' = Phi S_i + (Phi_i x + Gamma_i u)``: linear recursions with a known forcing, run in the
-  coordinates of the real Schur form of ``Phi`` (quasi-triangular), one first- or second-order
-  recursion per block, each a banded triangular solve (LAPACK ``dtbtrs``), so that no Python loop
-  runs over the samples;
+  ``S_i' = Phi S_i + (Phi_i x + Gamma_i u)``: linear recursions with a known forcing, run over
+  every sample at once by :class:`emdopt.lti.Recursion` (a doubling scan, or banded triangular
+  solves for long tasks), so that no Python loop runs over the samples;
 - second derivatives are only ever needed contracted with weights (the Hessian of the
   Lagrangian), so they come from one adjoint (the same recursion backwards, with ``Phi^T``) and the
   forcing of the second-order sensitivities, ``Phi_i S_l + Phi_l S_i + Phi_il x + Gamma_il u``,
@@ -364,7 +363,7 @@ class WashoutSensitivity:
         return b[1]
 
     def _states_along(self, mats: list, batch: TaskBatch):
-        """The washout's states (Schur coordinates of each chain) and outputs along every task of
+        """The washout's states (of each chain) and outputs along every task of
         the batch: outputs (tasks x outputs x samples) and per chain its recursion, matrices and
         states (tasks x states x samples)."""
         U = batch.U
@@ -374,11 +373,10 @@ class WashoutSensitivity:
             n, m = len(chain.states), len(chain.inputs)
             Phi, Gam, Cc = _split(mats[2 * c], n, m, self.n_out)
             rec = Recursion(Phi)
-            Cz = Cc @ rec.Q
             Uc = U[:, chain.inputs, :]
-            z = rec.solve((rec.Q.T @ Gam) @ Uc)
-            Y += Cz @ z
-            chains.append((rec, Cz, z, Uc))
+            z = rec.solve(Gam @ Uc)
+            Y += Cc @ z
+            chains.append((rec, Cc, z, Uc))
         Dm = mats[2 * len(self.chains)].reshape(self.n_inputs, self.n_out).T
         Y += Dm @ U
         return Y, chains
@@ -435,23 +433,22 @@ class WashoutSensitivity:
         dY = np.zeros((nT, self.p, self.n_out, N))  # time last: each parameter's block is contiguous
         some = rows is not None and len(rows) < self.n_out
         sel = list(rows) if some else slice(None)
-        for c, (chain, (rec, Cz, z, Uc)) in enumerate(zip(self.chains, chains)):
+        for c, (chain, (rec, Cc, z, Uc)) in enumerate(zip(self.chains, chains)):
             q = len(chain.params)
             if not q:
                 continue
             n, m = len(chain.states), len(chain.inputs)
             dPhi, dGam, dC = _split(mats[2 * c + 1].T, n, m, self.n_out)
-            Q = rec.Q
-            dPz, dGz, dCz = Q.T @ dPhi @ Q, Q.T @ dGam, dC @ Q  # (q, n, n), (q, n, m), (q, r, n)
-            # forcing of the first-order sensitivities, tasks x q x n x samples, then the states
-            S = rec.solve(dPz @ z[:, None] + dGz @ Uc[:, None])
-            d = dCz[:, sel] @ z[:, None] + Cz[sel] @ S  # tasks x q x outputs x samples
+            # (q, n, n), (q, n, m), (q, r, n); the forcing of the first-order sensitivities, tasks x q
+            # x n x samples, then the states
+            S = rec.solve(dPhi @ z[:, None] + dGam @ Uc[:, None])
+            d = dC[:, sel] @ z[:, None] + Cc[sel] @ S  # tasks x q x outputs x samples
             if some:
                 dY[np.ix_(range(nT), chain.params, rows)] += d
             else:
                 dY[:, chain.params] += d
             if order >= 2:
-                ev.chains.append(_ChainState(c, chain.params, rec, Cz, dPz, dCz, z, S, Uc))
+                ev.chains.append(_ChainState(c, chain.params, rec, Cc, dPhi, dC, z, S, Uc))
         if self._D_params:
             JD = mats[2 * len(self.chains) + 1]
             for i, gi in enumerate(self._D_params):
@@ -548,10 +545,10 @@ class _ChainState:
     index: int
     params: list[int]
     rec: Recursion
-    Cz: np.ndarray  # (r, n): output matrix in Schur coordinates
-    dPz: np.ndarray  # (q, n, n): Q^T Phi_i Q
-    dCz: np.ndarray  # (q, r, n): C_i Q
-    z: np.ndarray  # (tasks, n, N): states in Schur coordinates
+    C: np.ndarray  # (r, n): output matrix
+    dPhi: np.ndarray  # (q, n, n): Phi_i
+    dC: np.ndarray  # (q, r, n): C_i
+    z: np.ndarray  # (tasks, n, N): states
     S: np.ndarray  # (tasks, q, n, N): their sensitivities
     U: np.ndarray  # (tasks, m, N)
 
@@ -582,31 +579,30 @@ class _Evaluation:
         Wl = W[:, live]
         T = W.shape[0]
         for cs in self.chains:
-            Q = cs.rec.Q
-            n, q = Q.shape[0], len(cs.params)
+            n, q = cs.rec.n, len(cs.params)
             S2 = cs.S[lo:hi, ..., :N].reshape(T, q * n, N)
             za, Ua = cs.z[lo:hi, :, :N], cs.U[lo:hi, :, :N]
             # terms of the output matrix' first derivatives: sum_k w_k^T C_i S_l,k, by way of
             # G[r, l, n] = sum_k w_k[r] S_l,k[n]
             G = (Wl @ S2.transpose(0, 2, 1)).sum(axis=0).reshape(len(live), q, n)
-            cross = np.einsum("irn,rln->il", cs.dCz[:, live], G)
+            cross = np.einsum("irn,rln->il", cs.dC[:, live], G)
             loc = cross + cross.T
             M_Phi = np.zeros((n, n))
             M_Gam = np.zeros((n, cs.U.shape[1]))
             if last > 0:
                 # adjoint: lam_j = sum_{k>j} (Phi^T)^(k-1-j) C^T w_k, j < last (the recursion backwards)
-                a = cs.Cz[live].T @ Wl[:, :, last::-1]  # (tasks, n, last + 1), Schur coordinates, reversed
+                a = cs.C[live].T @ Wl[:, :, last::-1]  # (tasks, n, last + 1), reversed
                 lam = cs.rec.solve(a, transpose=True)[:, :, :0:-1]  # lam_0 .. lam_{last-1}
                 # sum_j lam_j^T Phi_i S_l,j by way of G2[n, l, m] = sum_j lam_j[n] S_l,j[m]
                 G2 = (lam @ S2[..., :last].transpose(0, 2, 1)).sum(axis=0).reshape(n, q, n)
-                sec = np.einsum("inm,nlm->il", cs.dPz, G2)
+                sec = np.einsum("inm,nlm->il", cs.dPhi, G2)
                 loc += sec + sec.T
-                M_Phi = Q @ np.tensordot(lam, za[..., :last], ([0, 2], [0, 2])) @ Q.T
-                M_Gam = Q @ np.tensordot(lam, Ua[..., :last], ([0, 2], [0, 2]))
+                M_Phi = np.tensordot(lam, za[..., :last], ([0, 2], [0, 2]))
+                M_Gam = np.tensordot(lam, Ua[..., :last], ([0, 2], [0, 2]))
             # weights on the second derivatives of Phi, Gamma and C
             o = owner._offsets[cs.index]
             wC = np.zeros((W.shape[1], n))
-            wC[live] = np.tensordot(Wl, za, ([0, 2], [0, 2])) @ Q.T  # sum_k w_k x_k^T (outputs x states)
+            wC[live] = np.tensordot(Wl, za, ([0, 2], [0, 2]))  # sum_k w_k x_k^T (outputs x states)
             wv[o:o + M_Phi.size + M_Gam.size + wC.size] += np.concatenate(
                 [M_Phi.ravel(order="F"), M_Gam.ravel(order="F"), wC.ravel(order="F")])
             idx = np.array(cs.params)
