@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import Any, Callable, Iterable, Mapping, Sequence
 
 from .errors import ConfigError, EmdoptError
+from .tuning.parallel import available_workers
 
 ACTIONS = ("tune", "evaluate")
 
@@ -571,8 +572,8 @@ def run_sweep(sweep: Sweep, out: str | os.PathLike, workers: int | None = None, 
         if scheduler:
             where = f"on the Dask scheduler {scheduler}"
             _run_dask(todo, scheduler, runner, record)
-        elif (workers or os.cpu_count() or 1) > 1 and len(todo) > 1:
-            n = min(workers or os.cpu_count() or 1, len(todo))
+        elif (workers or available_workers()) > 1 and len(todo) > 1:
+            n = min(workers or available_workers(), len(todo))
             where = f"on {n} local worker processes"
             _run_local(todo, n, runner, record)
         else:

@@ -608,7 +608,7 @@ def check_workers(workers, name: str = "workers") -> int:
     from .errors import ConfigError
 
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise ConfigError(f"{name}: expected a whole number of processes, 1 or more, found {workers!r}")
+        raise ConfigError(f"{name}: expected a whole number >= 1, found {workers!r}")
     return int(workers)
 
 

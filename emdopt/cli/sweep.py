@@ -38,12 +38,12 @@ def _clock(seconds: float | None) -> str:
 def run(args) -> int:
     from pathlib import Path
 
-    from ..errors import ConfigError
     from ..sweep import load_sweep, run_sweep
+    from ..workflows import check_workers
     from ._common import print_json, table
 
-    if args.workers is not None and args.workers < 1:
-        raise ConfigError(f"--workers: expected a whole number >= 1, found {args.workers}")
+    if args.workers is not None:
+        check_workers(args.workers, "--workers")
     sweep = load_sweep(args.sweep)
     out = Path(args.out) if args.out else Path(f"sweep-{sweep.name}")
     tty = sys.stderr.isatty()

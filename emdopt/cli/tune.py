@@ -54,10 +54,10 @@ def run(args) -> int:
     from ..errors import ConfigError
     from ..io.config import get_platform, get_tuning, get_vehicle
     from ..io.outdir import check_output_folder
-    from ..workflows import DEFAULT_VEHICLE, check_margin, from_file, tune_model
+    from ..workflows import DEFAULT_VEHICLE, check_margin, check_workers, from_file, tune_model
 
-    if args.workers is not None and args.workers < 1:
-        raise ConfigError(f"--workers: expected a whole number >= 1, found {args.workers}")
+    if args.workers is not None:
+        check_workers(args.workers, "--workers")
     if args.out:
         check_output_folder(args.out, "--out")
     say = (lambda msg: None) if args.quiet else (lambda msg: print(f"emdopt tune: {msg}", file=sys.stderr, flush=True))

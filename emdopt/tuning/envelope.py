@@ -31,11 +31,10 @@ from ..errors import InfeasibleError, SolverError
 from ..perception import PerceptionModel, task_perceived_error
 from ..platform import room_m
 from ..tasks import TaskHistory
-from .parallel import solve_each
 from .sensitivity import SharedEvaluation
 from .tune import (_CONVERGED, SolverSettings, StartRecord, TuningConfig, TuningProblem, _Callback, _check_margin,
-                   _explain_failure, _perception, _shortfall, run_solver, emd_cost, least_motion, perceived_modal_cost,
-                   simulate_tasks, start_points, tuning_cost)
+                   _explain_failure, _perception, _shortfall, emd_cost, least_motion, perceived_modal_cost, run_solver,
+                   simulate_tasks, solve_starts, start_points, tuning_cost)
 from ..washout import Washout
 
 SMOOTHNESS = 1.0
@@ -412,25 +411,11 @@ def tune_envelope(config: TuningConfig, cases: Sequence[TrimCase], platform, bas
         if not problem.free:
             raise SolverError("every washout parameter is fixed: nothing to tune over the envelope")
         runs = start_points(config, baselines) if new_set else [("previous round", x_best)]
-        results = []
-
-        def one(k: int, problem=problem, runs=runs):
-            return problem.solve(runs[k][1], runs[k][0], margins, scales)
-
-        def record(k: int, solved, runs=runs) -> None:
-            nonlocal t_solve
-            x, rec = solved
-            t_solve += rec.solve_time_s
-            starts_log.append(rec)
-            ok = rec.status in _CONVERGED and rec.max_violation < 1e-6
-            say(f"start {k + 1}/{len(runs)} ({rec.label}): {rec.status}, {rec.iterations} iterations, cost "
-                f"{rec.cost:.5g}, {'feasible' if ok else f'violation {rec.max_violation:.3g}'} ({rec.solve_time_s:.2f} s)")
-            if ok:
-                results.append((rec.cost, k + 1, x, rec))
-
-        t_wall0 = time.perf_counter()
-        solve_each(one, len(runs), settings.workers, record)
-        t_wall += time.perf_counter() - t_wall0
+        solved, results, wall = solve_starts(lambda x0, label: problem.solve(x0, label, margins, scales), runs,
+                                             settings.workers, say)
+        t_solve += sum(rec.solve_time_s for rec in solved)
+        t_wall += wall
+        starts_log.extend(solved)
         if not results:
             least = least_motion(config)
             x, rec = problem.solve([least[p] for p in problem.free], "least motion", margins, scales)

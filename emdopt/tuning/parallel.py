@@ -5,7 +5,7 @@ each is deterministic. :func:`solve_each` shares them between this process and f
 (the NLP, built once, is inherited by the copies, not rebuilt or pickled): every process takes the
 next unsolved start from a shared queue until none is left, and the copies send their results
 back. The results are returned in the starts' order and are the same, bit for bit, as solving the
-starts one after the other here (tests/test_tune.py checks it), because no solve depends on another
+starts one after the other here (tests/test_parallel_starts.py checks it), because no solve depends on another
 or on what the process did before it.
 
 POSIX only (``os.fork``); elsewhere, with one worker or one start, the starts run here one by one.

@@ -347,7 +347,6 @@ class _Callback(ca.Callback):
                 raise KeyboardInterrupt from None
             raise
 
-
     def has_jacobian(self) -> bool:
         return self._jac is not None
 
@@ -957,6 +956,31 @@ SAME_COST = 1e-5
 """Relative cost difference below which two solutions may be the same optimum (:data:`SAME_OPTIMUM`)."""
 
 
+def solve_starts(solve: Callable[[np.ndarray, str], tuple[np.ndarray, StartRecord]],
+                 starts: Sequence[tuple[str, np.ndarray]], workers: int,
+                 say: Callable[[str], None]) -> tuple[list[StartRecord], list, float]:
+    """One round of the multistart: ``solve(x0, label)`` from each start ``(label, x0)``, side by
+    side with ``workers`` processes (:func:`emdopt.tuning.parallel.solve_each`), each reported by
+    ``say`` in the starts' order. Returns every solve's record, the converged and feasible ones as
+    ``(cost, position from 1, x, record)``, and the round's wall time [s]."""
+    records: list[StartRecord] = []
+    results: list = []
+
+    def record(k: int, solved) -> None:
+        x, rec = solved
+        records.append(rec)
+        ok = rec.status in _CONVERGED and rec.max_violation < 1e-6
+        say(f"start {k + 1}/{len(starts)} ({rec.label}): {rec.status}, {rec.iterations} iterations, "
+            f"cost {rec.cost:.5g}, {'feasible' if ok else f'violation {rec.max_violation:.3g}'} "
+            f"({rec.solve_time_s:.2f} s)")
+        if ok:
+            results.append((rec.cost, k + 1, x, rec))
+
+    t0 = time.perf_counter()
+    solve_each(lambda k: solve(starts[k][1], starts[k][0]), len(starts), workers, record)
+    return records, results, time.perf_counter() - t0
+
+
 def tune(config: TuningConfig, modes: Sequence[tuple[Eigenmode, float]], platform,
          histories: Sequence[TaskHistory], baselines: Mapping[str, Washout],
          settings: SolverSettings | None = None, name: str = "optimised",
@@ -1010,7 +1034,6 @@ def tune(config: TuningConfig, modes: Sequence[tuple[Eigenmode, float]], platfor
             best = None
             all_starts.append(StartRecord("fixed", status, 0, problem.cost(x_best), 0.0, problem.violation(x_best)))
         else:
-            results = []
             if not new_set:
                 starts = [("previous round", x_best)]
             elif optima:
@@ -1020,25 +1043,12 @@ def tune(config: TuningConfig, modes: Sequence[tuple[Eigenmode, float]], platfor
             else:
                 starts = start_points(config, baselines)
             near = bool(optima) or not new_set  # from the previous round's optima
-
-            def one(k: int, problem=problem, starts=starts, margin=margin, tilt_scale=tilt_scale, near=near):
-                return problem.solve(starts[k][1], starts[k][0], margin_m=margin, tilt_scale=tilt_scale, near=near)
-
-            def record(k: int, solved, starts=starts) -> None:
-                nonlocal t_solve
-                x, rec = solved
-                t_solve += rec.solve_time_s
-                all_starts.append(rec)
-                ok = rec.status in _CONVERGED and rec.max_violation < 1e-6
-                say(f"start {k + 1}/{len(starts)} ({rec.label}): {rec.status}, {rec.iterations} iterations, "
-                    f"cost {rec.cost:.5g}, {'feasible' if ok else f'violation {rec.max_violation:.3g}'} "
-                    f"({rec.solve_time_s:.2f} s)")
-                if ok:
-                    results.append((rec.cost, k + 1, x, rec))
-
-            t_wall0 = time.perf_counter()
-            solve_each(one, len(starts), settings.workers, record)
-            t_wall += time.perf_counter() - t_wall0
+            solved, results, wall = solve_starts(
+                lambda x0, label: problem.solve(x0, label, margin_m=margin, tilt_scale=tilt_scale, near=near),
+                starts, settings.workers, say)
+            t_solve += sum(rec.solve_time_s for rec in solved)
+            t_wall += wall
+            all_starts.extend(solved)
             if not results:
                 # the least-moving set within the bounds is the most likely feasible start
                 least = least_motion(config)
