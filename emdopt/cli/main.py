@@ -69,25 +69,25 @@ def main(argv: list[str] | None = None) -> int:
 
 @contextlib.contextmanager
 def _noting_interrupts():
-    """Within the block, Ctrl-C still raises KeyboardInterrupt, and is also noted (the yielded
-    list): CasADi turns an interrupt inside IPOPT or its function factory into a failed solve or
-    a RuntimeError, which must still end the command as interrupted (exit 130)."""
-    noted: list = []
-    previous = signal.getsignal(signal.SIGINT) if threading.current_thread() is threading.main_thread() else None
-    if previous is not signal.default_int_handler:
-        yield noted  # ignored (a background job) or handled by the caller: left as it is
-        return
-
+    """Within the block, Ctrl-C still raises KeyboardInterrupt, and is also noted in
+    :data:`emdopt.errors.INTERRUPTS` (yielded): CasADi turns an interrupt inside IPOPT or its
+    function factory into a failed solve or a RuntimeError, which must still end the command as
+    interrupted (exit 130)."""
     from ..errors import INTERRUPTS
 
+    INTERRUPTS.clear()
+    previous = signal.getsignal(signal.SIGINT) if threading.current_thread() is threading.main_thread() else None
+    if previous is not signal.default_int_handler:
+        yield INTERRUPTS  # ignored (a background job) or handled by the caller: left as it is
+        return
+
     def handler(signum, frame):
-        noted.append(True)
         INTERRUPTS.append(True)
         raise KeyboardInterrupt
 
     signal.signal(signal.SIGINT, handler)
     try:
-        yield noted
+        yield INTERRUPTS
     finally:
         signal.signal(signal.SIGINT, previous)
         INTERRUPTS.clear()
